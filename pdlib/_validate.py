@@ -87,3 +87,30 @@ def broadcast(**arrays: np.ndarray) -> tuple[np.ndarray, ...]:
     except ValueError as exc:
         shapes = ", ".join(f"{n}: {np.shape(a)}" for n, a in arrays.items())
         raise ValueError(f"arguments cannot be broadcast together ({shapes})") from exc
+
+
+def one_of(name: str, value, options, *, quote: bool = False) -> str:
+    """Return ``value`` if it is one of the strings ``options``, else raise naming them all.
+
+    ``quote=True`` prints the options with quotes (for names that read as prose otherwise).
+    """
+    if not isinstance(value, str) or value not in options:
+        listed = ", ".join(map(repr, options)) if quote else ", ".join(options)
+        raise ValueError(f"{name} must be one of {listed}; got {value!r}")
+    return value
+
+
+def scalar(name: str, arr: np.ndarray) -> float:
+    """The one number held by a validated 0-d array; a ValueError naming ``name`` otherwise."""
+    if np.ndim(arr):
+        raise ValueError(f"{name} must be a scalar, got an array of shape {np.shape(arr)}")
+    return float(arr)
+
+
+def unwrap(arr, kind=float):
+    """A result as the user expects it: a Python ``kind`` for a 0-d array, the array otherwise.
+
+    ``kind`` is ``float`` (default), ``complex``, ``bool``, ``int`` or ``str``.
+    """
+    arr = np.asarray(arr)
+    return kind(arr) if arr.ndim == 0 else arr
