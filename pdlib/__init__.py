@@ -5,17 +5,18 @@ The top level re-exports what the chapters use most; the modules hold the rest:
 - :mod:`pdlib.model`: the particle's parameters (natural frequency, damping ratio, regime,
   critical damping, steady state);
 - :mod:`pdlib.analytic`: closed-form motion in every regime;
-- :mod:`pdlib.integrators`: one-step methods and the batched :func:`simulate`;
+- :mod:`pdlib.steps`: the one-step map of each integration method;
+- :mod:`pdlib.integrators`: the batched :func:`simulate` over those maps;
 - :mod:`pdlib.stability`: update matrices and stability limits of those methods;
 - :mod:`pdlib.settling`: the time after which the particle stays within a distance of its target;
 - :mod:`pdlib.tracking`: keyframed reference motions tracked by a PD controller;
 - :mod:`pdlib.lambertw` and :mod:`pdlib.bvp`: the boundary-value solve for exact arrival times;
-- :mod:`pdlib.arm` and :mod:`pdlib.pendulum`: articulated bodies and computed-torque control;
+- :mod:`pdlib.arm` (with :mod:`pdlib.arm.pendulum`): articulated bodies and computed-torque control;
 - :mod:`pdlib.checks` and :mod:`pdlib.exercises`: the exercises' checks, student versions, grader;
 - :mod:`pdlib.figures`: one function per figure of the paper.
 """
 
-from . import analytic, arm, bvp, integrators, lambertw, model, pendulum, settling, stability, tracking
+from . import analytic, arm, bvp, integrators, lambertw, model, settling, stability, steps, tracking
 from .analytic import response
 from .integrators import METHODS, Trajectory, simulate
 from .model import critical_damping, damping_ratio, natural_frequency, regime, steady_state
@@ -31,7 +32,7 @@ __all__ = [
     "integrators",
     "lambertw",
     "model",
-    "pendulum",
+    "steps",
     "settling",
     "stability",
     "tracking",

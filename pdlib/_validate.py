@@ -114,3 +114,27 @@ def unwrap(arr, kind=float):
     """
     arr = np.asarray(arr)
     return kind(arr) if arr.ndim == 0 else arr
+
+
+def describe(arr: np.ndarray, bad: np.ndarray) -> str:
+    """The offending value of a validated array ``arr`` at the mask ``bad``, for an error message.
+
+    A repr of the number for a 0-d array, ``"an array containing ..."`` with the first bad entry
+    otherwise (the wording of every message here).
+    """
+    return _describe(arr, bad)
+
+
+def positive_scalar(name: str, value) -> float:
+    """One finite number > 0, as a float: :func:`positive`, then :func:`scalar`."""
+    return scalar(name, positive(name, value))
+
+
+def nonnegative_scalar(name: str, value) -> float:
+    """One finite number >= 0, as a float: :func:`nonnegative`, then :func:`scalar`."""
+    return scalar(name, nonnegative(name, value))
+
+
+def real_scalar(name: str, value) -> float:
+    """One finite real number, as a float: :func:`real_array`, then :func:`scalar`."""
+    return scalar(name, real_array(name, value))

@@ -21,11 +21,55 @@ the two real exponentials are used directly so that nothing overflows.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from scipy.special import exprel
 
 from . import _validate
-from .model import _scalar
+
+
+class Modes(NamedTuple):
+    """The regime quantities of ``m x'' + b x' + k x = 0``, from :func:`modes`.
+
+    ``sigma = -b / (2 m)`` is the decay rate of the envelope and ``d2 = (b^2 - 4 k m) / (4 m^2)``
+    the discriminant :math:`\\delta^2` (> 0 overdamped, 0 critical, < 0 underdamped). Where
+    ``d2 > 0`` the characteristic roots are real: ``slow = sigma + delta`` and
+    ``fast = sigma - delta``; both are NaN where ``d2 <= 0``.
+    """
+
+    sigma: np.ndarray
+    d2: np.ndarray
+    slow: np.ndarray
+    fast: np.ndarray
+
+
+def modes(m, k, b) -> Modes:
+    """Decay rate, discriminant and real characteristic roots of the particle.
+
+    The slow root is computed as ``-(k/m) / (-sigma + delta)``, which equals ``sigma + delta``
+    without the cancellation of that sum when ``delta`` is close to ``-sigma`` (a well
+    overdamped particle). Arguments are trusted: validated by the caller (float arrays, or
+    floats, that broadcast).
+
+    Examples
+    --------
+    >>> md = modes(1.0, 2.0, 3.0)  # roots of s^2 + 3 s + 2: -1 and -2
+    >>> float(md.sigma), float(md.d2), float(md.slow), float(md.fast)
+    (-1.5, 0.25, -1.0, -2.0)
+    """
+    sigma = -b / (2.0 * m)
+    d2 = (b * b - 4.0 * k * m) / (4.0 * m * m)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        delta = np.sqrt(np.where(d2 > 0, d2, np.nan))
+        slow = -(k / m) / (-sigma + delta)  # sigma + delta without cancellation
+        fast = sigma - delta
+    return Modes(sigma, d2, slow, fast)
+
+
+def _arrays(t, m, k, b):
+    """``t, m, k, b`` as float arrays broadcast together."""
+    return np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (t, m, k, b)))
 
 
 def flow(t, m, k, b):
@@ -36,19 +80,31 @@ def flow(t, m, k, b):
     t : array_like
         Times (s), any sign, broadcast against the parameters.
     m, k, b : array_like
-        Mass (> 0), stiffness (>= 0) and damping (>= 0). Not validated here: call through
-        :func:`response` or validate first.
+        Mass (> 0), stiffness (>= 0) and damping (>= 0). Arguments are trusted: validated by
+        the caller (call through :func:`response` or validate first).
 
     Returns
     -------
     phi00, phi01, phi10, phi11 : ndarray
         The entries of :math:`\\Phi(t)`, so that ``x(t) = phi00 x0 + phi01 v0`` and
         ``v(t) = phi10 x0 + phi11 v0`` for ``m x'' + b x' + k x = 0``.
+
+    Examples
+    --------
+    Half a period of the undamped spring reverses the state:
+
+    >>> import numpy as np
+    >>> [round(float(p), 12) + 0.0 for p in flow(np.pi, 1.0, 1.0, 0.0)]
+    [-1.0, 0.0, 0.0, -1.0]
     """
-    t, m, k, b = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (t, m, k, b)))
-    sigma = -b / (2.0 * m)
+    t, m, k, b = _arrays(t, m, k, b)
+    return _flow(t, m, k, modes(m, k, b))
+
+
+def _flow(t, m, k, md):
+    """:func:`flow` on broadcast float arrays, given the particle's :func:`modes`."""
+    sigma, d2 = md.sigma, md.d2
     w2 = k / m
-    d2 = (b * b - 4.0 * k * m) / (4.0 * m * m)
     q = d2 * t * t
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         # |q| <= 1, or any q < 0: e^{sigma t} times bounded C and S
@@ -64,11 +120,9 @@ def flow(t, m, k, b):
         # q > 1: two well-separated real exponentials, written without overflow
         big = q > 1.0
         if big.any():
-            delta = np.sqrt(np.where(big, d2, 1.0))
-            slow = -w2 / (-sigma + delta)  # sigma + delta without cancellation
-            fast = sigma - delta
+            slow, fast = md.slow, md.fast
             e_s, e_f = np.exp(slow * t), np.exp(fast * t)
-            two_delta = 2.0 * delta
+            two_delta = 2.0 * np.sqrt(np.where(big, d2, 1.0))
             p00 = np.where(big, (-fast * e_s + slow * e_f) / two_delta, p00)
             p01 = np.where(big, (e_s - e_f) / two_delta, p01)
             p11 = np.where(big, (slow * e_s - fast * e_f) / two_delta, p11)
@@ -123,8 +177,8 @@ def response(t, x0, v0, m, k, b, x_d=0.0, v_d=0.0):
     t, x0, v0, m, k, b, x_d, v_d = _validate.broadcast(
         t=t, x0=x0, v0=v0, m=m, k=k, b=b, x_d=x_d, v_d=v_d
     )
-    x, v = _response(t, x0, v0, m, k, b, x_d, v_d)
-    return _scalar(x), _scalar(v)
+    x, v = response_unchecked(t, x0, v0, m, k, b, x_d, v_d)
+    return _validate.unwrap(x), _validate.unwrap(v)
 
 
 def forced(t, m, k, b):
@@ -142,26 +196,27 @@ def forced(t, m, k, b):
     Parameters
     ----------
     t, m, k, b : array_like
-        As in :func:`flow` (not validated here).
+        As in :func:`flow`; arguments are trusted: validated by the caller.
 
     Returns
     -------
     ndarray
         :math:`I(t)`, broadcast over the inputs.
     """
-    t, m, k, b = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (t, m, k, b)))
+    t, m, k, b = _arrays(t, m, k, b)
+    md = modes(m, k, b)
+    return _forced(t, m, k, b, md, _flow(t, m, k, md)[0])
+
+
+def _forced(t, m, k, b, md, p00):
+    """:func:`forced` on broadcast float arrays, given the :func:`modes` and :math:`\\Phi_{00}(t)`."""
     alpha, w2 = b / m, k / m
-    sigma = -alpha / 2.0
-    d2 = (b * b - 4.0 * k * m) / (4.0 * m * m)
-    q = d2 * t * t
-    p00 = flow(t, m, k, b)[0]
+    q = md.d2 * t * t
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         out = (1.0 - p00) / w2
         big = q > 1.0
         if big.any():
-            delta = np.sqrt(np.where(big, d2, 1.0))
-            slow = -w2 / (-sigma + delta)
-            fast = sigma - delta
+            slow, fast = md.slow, md.fast
             split = t * (exprel(fast * t) - exprel(slow * t)) / (fast - slow)
             out = np.where(big, split, out)
     small = (w2 * t * t < 1e-2) & ~big
@@ -177,10 +232,15 @@ def forced(t, m, k, b):
     return out
 
 
-def _response(t, x0, v0, m, k, b, x_d, v_d):
-    """:func:`response` on validated, broadcast arrays."""
-    p00, p01, p10, p11 = flow(t, m, k, b)
+def response_unchecked(t, x0, v0, m, k, b, x_d, v_d):
+    """:func:`response` on broadcast float arrays; arguments are trusted: validated by the caller."""
+    t, m, k, b = _arrays(t, m, k, b)
+    md = modes(m, k, b)
+    p00, p01, p10, p11 = _flow(t, m, k, md)
     force = (k * x_d + b * v_d) / m  # the target and desired velocity act as a constant force
-    x = p00 * x0 + p01 * v0 + force * forced(t, m, k, b)
+    x = p00 * x0 + p01 * v0 + force * _forced(t, m, k, b, md, p00)
     v = p10 * x0 + p11 * v0 + force * p01
     return x, v
+
+
+__all__ = ["Modes", "modes", "flow", "forced", "response", "response_unchecked"]

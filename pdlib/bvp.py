@@ -1,25 +1,39 @@
 """PD control as a boundary-value problem: gains that arrive at a given time.
 
-The particle :math:`m\\ddot x + b\\dot x + k(x - s) = 0` on a critically damped spring
-(:math:`k = m g^2`, :math:`b = 2 m g`) anchored at the setpoint :math:`s` moves as
+With the error :math:`e = x - x_d` and a critically damped spring, :math:`k = m g^2` and
+:math:`b = 2 m g`, the particle :math:`m\\ddot x + b\\dot x + k(x - x_d) = 0` moves as
 
-.. math:: e(t) = e^{-g t}\\bigl(e_0 + (v_0 + g e_0)\\,t\\bigr), \\qquad e = x - s,
+.. math:: e(t) = e^{-g t}\\bigl(e_0 + (v_0 + g e_0)\\,t\\bigr),
 
 the paper's equation (2). Section 7 of Allen & Faloutsos recalls how Allen, Neff & Faloutsos turn
 this initial-value problem into a boundary-value one: pick the exponent :math:`g` so that the
-particle is where it should be at the time :math:`T` asked for.
+particle is where it should be at the time :math:`T` asked for. Asking for the distance
+:math:`\\varepsilon` from :math:`x_d` at :math:`T` and writing
 
-- :func:`arrival_gains`: with the setpoint on the target :math:`x_d`, the gains for which the
-  particle is at distance exactly ``eps`` from :math:`x_d` at :math:`T`. Writing
-  :math:`u = gT`, :math:`c = 1 + v_0 T / e_0` and :math:`r = \\varepsilon / |e_0|` the condition
-  is :math:`(c + u)e^{-u} = r`, solved by :math:`u = -c - W(-r e^{-c})` with the Lambert W
-  function (:mod:`pdlib.lambertw`): branch :math:`W_{-1}` for the solution that never crosses
-  :math:`x_d`, branch :math:`W_0` for the softer one that crosses it after :math:`T`.
-- :func:`arrival_gains_with_velocity`: the gains and the setpoint (possibly beyond
-  :math:`x_d`) for which the particle is exactly at :math:`x_d` with velocity :math:`v_d` at
-  :math:`T`; :func:`reachable_end_velocities` says which :math:`v_d` can be met.
+.. math:: u = g T, \\qquad c = 1 + v_0 T / e_0, \\qquad r = \\varepsilon / |e_0|,
 
-The chapter "PD control as a boundary-value problem" derives every formula used here.
+the condition :math:`e(T) = \\varepsilon \\operatorname{sign} e_0` is :math:`(c + u) e^{-u} = r`, so
+
+.. math:: u = -c - W_k\\bigl(-r e^{-c}\\bigr)
+
+with the Lambert W function (:mod:`pdlib.lambertw`): branch :math:`W_{-1}` for the solution that
+never crosses :math:`x_d`, branch :math:`W_0` for the softer one that crosses it after :math:`T`.
+The gains are then :math:`g = u / T`, :math:`k = m g^2`, :math:`b = 2 m g`.
+
+That is :func:`arrival_gains`; :func:`arrival_distance_limit` and :func:`arrival_root_count` say
+which requests it can meet. :func:`arrival_gains_with_velocity` finds the gains and the setpoint
+(possibly beyond :math:`x_d`) that bring the particle exactly to :math:`x_d` with velocity
+:math:`v_d` at :math:`T`, for the :math:`v_d` that :func:`reachable_end_velocities` allows, from
+the closed forms :func:`setpoint` and :func:`end_velocity`.
+
+Where :func:`arrival_gains` is written for speed (``benchmarks/bvp_bench.py`` times it):
+:func:`_exponent` is the formula above, with W taken from :math:`q = c - 1 - \\ln r` by the kernels
+of :mod:`pdlib.lambertw` (:math:`-r e^{-c} = -e^{-1-q}` underflows where :math:`q` does not), each
+intermediate written into a row of a scratch array; :func:`arrival_gains` walks the requests in
+blocks of :data:`_BLOCK`, reusing one scratch array of :data:`_WORK` + 1 rows that stays in the
+processor's cache, and :func:`_gains` writes each block's gains straight into the result. Only
+the first failing request is explained, after the loop (:func:`_infeasible_message`). The
+chapter "PD control as a boundary-value problem" derives every formula used here.
 """
 
 from __future__ import annotations
@@ -27,11 +41,10 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize import elementwise
 
 from . import _validate
-from .lambertw import _e_lower, _y_upper
-from .model import _scalar
+from .lambertw import e_lower_unchecked, y_upper_unchecked
 
 #: Accepted values of ``on_infeasible``.
 ON_INFEASIBLE = ("raise", "nan")
@@ -39,10 +52,12 @@ ON_INFEASIBLE = ("raise", "nan")
 #: Accepted values of ``solution`` in :func:`arrival_gains_with_velocity`.
 SOLUTIONS = ("stiff", "soft")
 
+#: Rows of scratch space that :func:`_exponent` uses.
+_WORK = 7
 
-# ----------------------------------------------------------------------------------------------
-# Arrival at distance eps (setpoint on the target)
-# ----------------------------------------------------------------------------------------------
+#: Requests are solved in blocks of this many, so that the scratch rows of one block stay in the
+#: processor's cache.
+_BLOCK = 16384
 
 
 def _exponent(e0, v0, T, eps, overshoot, work=None):
@@ -66,18 +81,14 @@ def _exponent(e0, v0, T, eps, overshoot, work=None):
     np.log(log_r, out=log_r)
     q = np.subtract(a, log_r, out=work[2])
     if overshoot:
-        u = _y_upper(q)
+        u = y_upper_unchecked(q)
         u -= 1.0
         u -= a
     else:
-        u = _e_lower(q, out=a, work=work[3:7])
+        u = e_lower_unchecked(q, out=a, work=work[3:7])
         np.log1p(u, out=u)
         u -= log_r
     return u
-
-
-#: Rows of scratch space that :func:`_exponent` uses.
-_WORK = 7
 
 
 def _gains(u, T, m, out=(None, None)):
@@ -87,11 +98,6 @@ def _gains(u, T, m, out=(None, None)):
     k *= b
     b *= 2.0
     return k, b
-
-
-#: Requests are solved in blocks of this many, so that the dozen work arrays of one block stay
-#: in the processor's cache.
-_BLOCK = 16384
 
 
 def arrival_gains(x0, v0, x_d, T, eps, m=1.0, *, overshoot=False, on_infeasible="raise"):
@@ -147,8 +153,7 @@ def arrival_gains(x0, v0, x_d, T, eps, m=1.0, *, overshoot=False, on_infeasible=
     >>> bool(np.isclose(b, 2.0 * np.sqrt(k)))
     True
     """
-    if on_infeasible not in ON_INFEASIBLE:
-        raise ValueError(f"on_infeasible must be one of {ON_INFEASIBLE}, got {on_infeasible!r}")
+    on_infeasible = _validate.one_of("on_infeasible", on_infeasible, ON_INFEASIBLE, quote=True)
     if not isinstance(overshoot, (bool, np.bool_)):
         raise ValueError(f"overshoot must be True or False, got {overshoot!r}")
     overshoot = bool(overshoot)
@@ -201,7 +206,7 @@ def arrival_gains(x0, v0, x_d, T, eps, m=1.0, *, overshoot=False, on_infeasible=
         else:
             msg = _infeasible_message(x0i, v0i, x_di, Ti, epsi, overshoot)
         raise ValueError(msg + _where(bad.reshape(shape)))
-    return _scalar(k.reshape(shape)), _scalar(b.reshape(shape))
+    return _validate.unwrap(k.reshape(shape)), _validate.unwrap(b.reshape(shape))
 
 
 def _where(bad):
@@ -278,7 +283,7 @@ def arrival_distance_limit(x0, v0, x_d, T) -> DistanceLimit:
         a = v0 * T / e0
         eps = np.abs(e0) * np.where(a >= 0, 1.0 + a, np.exp(np.minimum(a, 0.0)))
     eps = np.where(e0 == 0, 0.0, eps)
-    return DistanceLimit(_scalar(eps), _scalar_bool((a < 0) & (e0 != 0)))
+    return DistanceLimit(_validate.unwrap(eps), _validate.unwrap((a < 0) & (e0 != 0), bool))
 
 
 def arrival_root_count(x0, v0, x_d, T, eps):
@@ -305,18 +310,7 @@ def arrival_root_count(x0, v0, x_d, T, eps):
         q = a - np.log(r)
         none = (q < 0) | ((a >= 0) & (r >= 1.0 + a)) | (eps <= 0) | (e0 == 0)
         two = (a < 0) & (q > 0) & (r > np.maximum(1.0 + a, 0.0))
-    count = np.where(none, 0, np.where(two, 2, 1))
-    return int(count) if count.ndim == 0 else count
-
-
-def _scalar_bool(arr):
-    arr = np.asarray(arr)
-    return bool(arr) if arr.ndim == 0 else arr
-
-
-# ----------------------------------------------------------------------------------------------
-# Arrival at x_d with velocity v_d (setpoint free)
-# ----------------------------------------------------------------------------------------------
+    return _validate.unwrap(np.where(none, 0, np.where(two, 2, 1)), int)
 
 
 def _remainder(u):
@@ -340,24 +334,18 @@ def _remainder(u):
 
 
 def _one_minus_decay(u):
-    """``h(u) = 1 - (1 + u) e^{-u} = u^2 e^{-u} S(u)``, the lever of the setpoint on ``x(T)``."""
+    """``h(u) = 1 - (1 + u) e^{-u} = u^2 e^{-u} S(u)``, the lever of the setpoint on ``x(T)``.
+
+    This is ``scipy.special.gammainc(2, u)``, kept by hand for its accuracy: against mpmath on
+    3000 points from 1e-150 to 700 it is within 2.5 units in the last place, gammainc within 258
+    (45 at the median).
+    """
     u = np.asarray(u, dtype=float)
     with np.errstate(over="ignore", under="ignore", invalid="ignore"):
         small = u < 1.0
         us = np.where(small, u, 0.0)
         return np.where(small, us * us * np.exp(-us) * _remainder(us),
                         -np.expm1(-u) - u * np.exp(-u))
-
-
-def _shape(u):
-    """``A(u) = u^2 / (e^u - 1 - u) = 1 / S(u)`` and ``B(u) = e^{-u} (1 - u - A)``.
-
-    They give the end velocity as ``v(T) T = A D + B v0 T`` (``D = x_d - x0``).
-    """
-    with np.errstate(over="ignore", under="ignore", divide="ignore"):
-        A = 1.0 / _remainder(u)
-        B = np.exp(-u) * (1.0 - u - A)
-    return A, B
 
 
 def setpoint(g, x0, v0, x_d, T):
@@ -371,10 +359,16 @@ def setpoint(g, x0, v0, x_d, T):
     >>> round(float(setpoint(g=2.0, x0=0.0, v0=0.0, x_d=1.0, T=1.0)), 6)   # 1 / (1 - 3 e^-2)
     1.683518
     """
+    u, x0, v0, x_d, T = _exponent_and_state(g, x0, v0, x_d, T)
+    return _validate.unwrap(_setpoint(u, x0, v0, x_d, T))
+
+
+def _exponent_and_state(g, x0, v0, x_d, T):
+    """Validate the exponent, the start and the target of a critically damped motion; ``u = g T``."""
     g = _validate.positive("g", g)
     x0, v0, x_d = (_validate.real_array(n, v) for n, v in (("x0", x0), ("v0", v0), ("x_d", x_d)))
     T = _validate.positive("T", T)
-    return _scalar(_setpoint(g * T, x0, v0, x_d, T))
+    return g * T, x0, v0, x_d, T
 
 
 def _setpoint(u, x0, v0, x_d, T):
@@ -394,14 +388,15 @@ def end_velocity(g, x0, v0, x_d, T):
     >>> round(float(end_velocity(g=2.0, x0=0.0, v0=0.0, x_d=1.0, T=1.0)), 6)   # 4 / (e^2 - 3)
     0.911358
     """
-    g = _validate.positive("g", g)
-    x0, v0, x_d = (_validate.real_array(n, v) for n, v in (("x0", x0), ("v0", v0), ("x_d", x_d)))
-    T = _validate.positive("T", T)
-    return _scalar(_end_velocity(g * T, x0, v0, x_d, T))
+    u, x0, v0, x_d, T = _exponent_and_state(g, x0, v0, x_d, T)
+    return _validate.unwrap(_end_velocity(u, x0, v0, x_d, T))
 
 
 def _end_velocity(u, x0, v0, x_d, T):
-    A, B = _shape(u)
+    """:func:`end_velocity` at ``u = g T``, with ``A = 1 / S(u)`` (:func:`_remainder`)."""
+    with np.errstate(over="ignore", under="ignore", divide="ignore"):
+        A = 1.0 / _remainder(u)
+        B = np.exp(-u) * (1.0 - u - A)
     return (A * (x_d - x0) + B * (v0 * T)) / T
 
 
@@ -409,7 +404,7 @@ def _extremum_exponent(p):
     """``u* = p + W_0(-p e^{-p})`` for ``p > 1``: where ``d v(T) / du = 0`` (``p = v0 T / D``)."""
     p = np.asarray(p, dtype=float)
     q = p - 1.0 - np.log(p)  # -p e^{-p} = -exp(-1 - q)
-    return p - _y_upper(np.maximum(q, 0.0))
+    return p - y_upper_unchecked(np.maximum(q, 0.0))
 
 
 class VelocityRange(NamedTuple):
@@ -446,6 +441,12 @@ def reachable_end_velocities(x0, v0, x_d, T) -> VelocityRange:
     x0, v0, x_d = (_validate.real_array(n, v) for n, v in (("x0", x0), ("v0", v0), ("x_d", x_d)))
     T = _validate.positive("T", T)
     x0, v0, x_d, T = _validate.broadcast(x0=x0, v0=v0, x_d=x_d, T=T)
+    kinds = (float, float, bool, bool)
+    return VelocityRange(*map(_validate.unwrap, _reachable(x0, v0, x_d, T), kinds))
+
+
+def _reachable(x0, v0, x_d, T):
+    """:func:`reachable_end_velocities` on validated arrays broadcast together."""
     D = x_d - x0
     lim0 = 2.0 * D / T - v0
     with np.errstate(all="ignore"):
@@ -456,10 +457,20 @@ def reachable_end_velocities(x0, v0, x_d, T) -> VelocityRange:
     hi_ends = np.maximum(lim0, 0.0)
     low = np.where(bend & (D < 0), extreme, lo_ends)
     high = np.where(bend & (D > 0), extreme, hi_ends)
-    low_closed = bend & (D < 0)
-    high_closed = bend & (D > 0)
-    return VelocityRange(_scalar(low), _scalar(high), _scalar_bool(low_closed),
-                         _scalar_bool(high_closed))
+    return VelocityRange(low, high, bend & (D < 0), bend & (D > 0))
+
+
+#: Search interval of ln(g T): below e^-690 the end velocity equals its g -> 0 limit to the last
+#: digit, above e^9.2 (u = 10^4) e^{-u} underflows and it equals 0.
+_LOG_U_MIN, _LOG_U_MAX = -690.0, 9.2
+
+#: Tolerances of the root in ln(g T).
+_LOG_U_TOLERANCES = {"xatol": 1e-15, "xrtol": 4 * np.finfo(float).eps}
+
+
+def _velocity_miss(log_u, x0, v0, x_d, v_d, T):
+    """End velocity minus ``v_d`` at the exponent ``u = exp(log_u)``."""
+    return _end_velocity(np.exp(log_u), x0, v0, x_d, T) - v_d
 
 
 def arrival_gains_with_velocity(x0, v0, x_d, v_d, T, m=1.0, *, solution="stiff"):
@@ -467,9 +478,10 @@ def arrival_gains_with_velocity(x0, v0, x_d, v_d, T, m=1.0, *, solution="stiff")
 
     For a trial exponent ``g`` the position condition ``x(T) = x_d`` fixes the setpoint in
     closed form (:func:`setpoint`), leaving the one equation ``end_velocity(g) = v_d``. It is
-    solved by :func:`scipy.optimize.brentq` on a bracket in ``u = g T`` that contains exactly one
-    root: the whole half-line when the end velocity is monotone in ``g``, otherwise the side of
-    its extremum ``u*`` (:func:`reachable_end_velocities`) that ``solution`` asks for.
+    solved for every request at once by :func:`scipy.optimize.elementwise.find_root` (Chandrupatla's
+    method) in ``ln(g T)`` on a bracket that contains exactly one root: the whole half-line when
+    the end velocity is monotone in ``g``, otherwise the side of its extremum ``u*``
+    (:func:`reachable_end_velocities`) that ``solution`` asks for.
 
     Parameters
     ----------
@@ -496,7 +508,8 @@ def arrival_gains_with_velocity(x0, v0, x_d, v_d, T, m=1.0, *, solution="stiff")
     ValueError
         NaN or infinite inputs, ``T <= 0``, ``m <= 0``, and ``v_d`` outside the reachable range,
         which the message states; also a particle at rest on its target (``x0 == x_d``,
-        ``v0 == 0``), for which the gains are not determined.
+        ``v0 == 0``), for which the gains are not determined. For an array, the first entry
+        that breaks a rule is named.
 
     Examples
     --------
@@ -504,70 +517,71 @@ def arrival_gains_with_velocity(x0, v0, x_d, v_d, T, m=1.0, *, solution="stiff")
     >>> round(float(k), 4), round(float(b), 4), round(float(s), 6)
     (10.4007, 9.1217, 1.504647)
     """
-    if solution not in SOLUTIONS:
-        raise ValueError(f"solution must be one of {SOLUTIONS}, got {solution!r}")
+    solution = _validate.one_of("solution", solution, SOLUTIONS, quote=True)
     x0, v0, x_d, v_d = (_validate.real_array(n, v)
                         for n, v in (("x0", x0), ("v0", v0), ("x_d", x_d), ("v_d", v_d)))
     T = _validate.positive("T", T)
     m = _validate.positive("m", m)
     arrays = _validate.broadcast(x0=x0, v0=v0, x_d=x_d, v_d=v_d, T=T, m=m)
     shape = arrays[0].shape
-    k, b, s = (np.empty(shape) for _ in range(3))
-    for i in np.ndindex(shape):
-        k[i], b[i], s[i] = _velocity_solve(*(float(a[i]) for a in arrays), solution)
-    return _scalar(k), _scalar(b), _scalar(s)
-
-
-def _velocity_solve(x0, v0, x_d, v_d, T, m, solution):
-    """Scalar core of :func:`arrival_gains_with_velocity`."""
+    x0, v0, x_d, v_d, T, m = (np.ravel(a) for a in arrays)
+    args = (x0, v0, x_d, v_d, T)
     D = x_d - x0
-    if D == 0 and v0 == 0:
-        raise ValueError(
-            f"the particle is at rest on its target (x0 = x_d = {x0:g}, v0 = 0): it stays there "
-            "with any spring anchored at x_d, so the request does not determine the gains")
-    rng = reachable_end_velocities(x0, v0, x_d, T)
-    low, high = float(rng.low), float(rng.high)
-    inside = (low <= v_d if rng.low_closed else low < v_d) and (
-        v_d <= high if rng.high_closed else v_d < high)
-    span = (f"{'[' if rng.low_closed else '('}{low:.6g}, {high:.6g}"
-            f"{']' if rng.high_closed else ')'}")
-    if not inside:
-        raise ValueError(
-            f"v_d = {v_d:g} cannot be met at x_d = {x_d:g}, T = {T:g} from x0 = {x0:g}, "
-            f"v0 = {v0:g}: the reachable end velocities are {span}")
-
-    def f(log_u):
-        return float(_end_velocity(np.exp(log_u), x0, v0, x_d, T)) - v_d
-
-    lo, hi = _LOG_U_MIN, _LOG_U_MAX
-    p = v0 * T / D if D != 0 else 0.0
-    if p > 1.0:  # one extremum, at u*: search the side of it that holds the answer
-        log_star = float(np.log(_extremum_exponent(p)))
-        f_star = f(log_star)
-        if abs(f_star) <= 16 * np.finfo(float).eps * (abs(v_d) + abs(v0)):
-            return _velocity_result(np.exp(log_star), x0, v0, x_d, T, m)  # v_d is the extremum
+    rng = _reachable(x0, v0, x_d, T)
+    with np.errstate(all="ignore"):
+        rest = (D == 0) & (v0 == 0)
+        inside = (np.where(rng.low_closed, rng.low <= v_d, rng.low < v_d)
+                  & np.where(rng.high_closed, v_d <= rng.high, v_d < rng.high))
+        # one extremum at u* where p > 1: search the side of it that holds the answer
+        p = np.where(D != 0, v0 * T / np.where(D != 0, D, 1.0), 0.0)
+        bend = p > 1.0
+        log_star = np.log(_extremum_exponent(np.where(bend, p, 2.0)))
+        f_star = _velocity_miss(log_star, *args)
+        f_min = _velocity_miss(np.full_like(x0, _LOG_U_MIN), *args)
+        f_max = _velocity_miss(np.full_like(x0, _LOG_U_MAX), *args)
         # u > u* runs from the extremum to 0, u < u* from 2 D / T - v0 to the extremum
-        stiff = np.sign(f(_LOG_U_MAX)) * np.sign(f_star) < 0
-        soft = np.sign(f(_LOG_U_MIN)) * np.sign(f_star) < 0
-        if not (stiff or soft):  # v_d beyond the extremum by a rounding error
-            return _velocity_result(np.exp(log_star), x0, v0, x_d, T, m)
-        if stiff and (solution == "stiff" or not soft):
-            lo = log_star
-        else:
-            hi = log_star
-    if np.sign(f(lo)) * np.sign(f(hi)) >= 0:  # v_d within rounding of an open end of the range
-        raise ValueError(
-            f"v_d = {v_d:g} lies within rounding of an open end of the reachable range {span}; "
+        stiff = np.sign(f_max) * np.sign(f_star) < 0
+        soft = np.sign(f_min) * np.sign(f_star) < 0
+        # v_d is the extremum, to rounding
+        near = np.abs(f_star) <= 16 * np.finfo(float).eps * (np.abs(v_d) + np.abs(v0))
+        at_star = bend & (near | ~(stiff | soft))
+        above = bend & stiff & ((solution == "stiff") | ~soft)  # search u > u*
+        below = bend & ~above  # search u < u*
+        lo, f_lo = np.where(above, log_star, _LOG_U_MIN), np.where(above, f_star, f_min)
+        hi, f_hi = np.where(below, log_star, _LOG_U_MAX), np.where(below, f_star, f_max)
+        unresolved = ~at_star & (np.sign(f_lo) * np.sign(f_hi) >= 0)
+    bad = rest | ~inside | unresolved
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(_velocity_message(i, x0, v0, x_d, v_d, T, rng, rest[i], inside[i]))
+    log_u = log_star.copy()
+    solve = ~at_star
+    if solve.any():
+        res = elementwise.find_root(_velocity_miss, (lo[solve], hi[solve]),
+                                    args=tuple(a[solve] for a in args),
+                                    tolerances=_LOG_U_TOLERANCES)
+        if not np.all(res.success):  # pragma: no cover - a valid bracket always converges
+            raise RuntimeError("arrival_gains_with_velocity: root refinement did not converge")
+        log_u[solve] = res.x
+    u = np.exp(log_u)
+    k, b = _gains(u, T, m)
+    s = _setpoint(u, x0, v0, x_d, T)
+    return tuple(_validate.unwrap(a.reshape(shape)) for a in (k, b, s))
+
+
+def _velocity_message(i, x0, v0, x_d, v_d, T, rng, rest, inside):
+    """Why request ``i`` of :func:`arrival_gains_with_velocity` cannot be met."""
+    x0, v0, x_d, v_d, T, low, high = (float(a[i]) for a in (x0, v0, x_d, v_d, T, rng.low,
+                                                            rng.high))
+    if rest:
+        return (f"the particle is at rest on its target (x0 = x_d = {x0:g}, v0 = 0): it stays "
+                "there with any spring anchored at x_d, so the request does not determine the "
+                "gains")
+    span = (f"{'[' if rng.low_closed[i] else '('}{low:.6g}, {high:.6g}"
+            f"{']' if rng.high_closed[i] else ')'}")
+    if not inside:
+        return (f"v_d = {v_d:g} cannot be met at x_d = {x_d:g}, T = {T:g} from x0 = {x0:g}, "
+                f"v0 = {v0:g}: the reachable end velocities are {span}")
+    return (f"v_d = {v_d:g} lies within rounding of an open end of the reachable range {span}; "
             "no finite, positive stiffness resolves it in double precision")
-    log_u = brentq(f, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
-    return _velocity_result(np.exp(log_u), x0, v0, x_d, T, m)
 
-
-#: Search interval of ln(g T): below e^-690 the end velocity equals its g -> 0 limit to the last
-#: digit, above e^9.2 (u = 10^4) e^{-u} underflows and it equals 0.
-_LOG_U_MIN, _LOG_U_MAX = -690.0, 9.2
-
-
-def _velocity_result(u, x0, v0, x_d, T, m):
-    k, b = _gains(np.float64(u), T, m)
-    return float(k), float(b), float(_setpoint(u, x0, v0, x_d, T))

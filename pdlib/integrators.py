@@ -1,11 +1,11 @@
 """Time stepping of the PD-controlled particle.
 
-Each method is written once, as the one-step map of :math:`m\\ddot x = -k(x - x_d) - b(\\dot x - v_d)`
-with the target held constant over the step (:data:`STEPS`). Every such map is linear in
-``(x, v, x_d, v_d)``, so :func:`update_coefficients` reads its matrix off by applying the step
-to unit vectors, and :func:`simulate` advances a whole batch of particles with those
-coefficients: the same numbers whatever the method, at the cost of a few array operations per
-step. :mod:`pdlib.stability` derives each method's stability from the same coefficients.
+Each method is written once, as the one-step map of :mod:`pdlib.steps` (:data:`STEPS`). Every such
+map is linear in ``(x, v, x_d, v_d)``, so :func:`update_coefficients` reads its matrix off by
+applying the step to unit vectors, and :func:`simulate` advances a whole batch of particles with
+those coefficients: the same numbers whatever the method, at the cost of a few array operations
+per step. :mod:`pdlib.stability` derives each method's stability from the same coefficients and
+gives :func:`simulate` its warning. The step functions are importable from here as well.
 """
 
 from __future__ import annotations
@@ -16,104 +16,19 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _validate
-from .analytic import _response
-from .model import _force
-
-
-def _accel(x, v, m, k, b, x_d, v_d):
-    """Acceleration of the particle under the PD force."""
-    return _force(x, v, x_d, v_d, k, b) / m
-
-
-def explicit_euler_step(x, v, h, m, k, b, x_d=0.0, v_d=0.0):
-    """Forward Euler: position and velocity both advanced with the old state."""
-    a = _accel(x, v, m, k, b, x_d, v_d)
-    return x + h * v, v + h * a
-
-
-def semi_implicit_euler_step(x, v, h, m, k, b, x_d=0.0, v_d=0.0):
-    """Semi-implicit (symplectic) Euler: velocity first, then position with the new velocity."""
-    v_new = v + h * _accel(x, v, m, k, b, x_d, v_d)
-    return x + h * v_new, v_new
-
-
-def rk4_step(x, v, h, m, k, b, x_d=0.0, v_d=0.0):
-    """Classical fourth-order Runge-Kutta with the target held over the step."""
-    def f(xs, vs):
-        return vs, _accel(xs, vs, m, k, b, x_d, v_d)
-
-    k1x, k1v = f(x, v)
-    k2x, k2v = f(x + 0.5 * h * k1x, v + 0.5 * h * k1v)
-    k3x, k3v = f(x + 0.5 * h * k2x, v + 0.5 * h * k2v)
-    k4x, k4v = f(x + h * k3x, v + h * k3v)
-    return (
-        x + h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x),
-        v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v),
-    )
-
-
-def stable_pd_step(x, v, h, m, k, b, x_d=0.0, v_d=0.0):
-    """Stable PD (Tan, Liu & Turk 2011) followed by a semi-implicit Euler update.
-
-    The spring acts on the predicted next position ``x + h v`` and the damper is solved
-    implicitly, which in 1D gives ``a = (-k (x + h v - x_d) - b (v - v_d)) / (m + b h)``.
-    """
-    a = (-k * (x + h * v - x_d) - b * (v - v_d)) / (m + b * h)
-    v_new = v + h * a
-    return x + h * v_new, v_new
-
-
-def exact_step(x, v, h, m, k, b, x_d=0.0, v_d=0.0):
-    """The exact flow over one step (the matrix-exponential discretization)."""
-    return _response(*np.broadcast_arrays(h, x, v, m, k, b, x_d, v_d))
-
-
-#: The one-step map of each method, by name.
-STEPS = {
-    "explicit_euler": explicit_euler_step,
-    "semi_implicit_euler": semi_implicit_euler_step,
-    "rk4": rk4_step,
-    "stable_pd": stable_pd_step,
-    "exact": exact_step,
-}
-
-METHODS = tuple(STEPS)
-
-
-def check_method(method: str) -> str:
-    """Return ``method`` if it names an integrator, else raise a ValueError listing them."""
-    if not isinstance(method, str) or method not in STEPS:
-        raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
-    return method
-
-
-class UpdateCoefficients(NamedTuple):
-    """The affine one-step map ``z' = M z + G (x_d, v_d)`` of a method, entry by entry."""
-
-    xx: np.ndarray
-    xv: np.ndarray
-    vx: np.ndarray
-    vv: np.ndarray
-    x_xd: np.ndarray
-    x_vd: np.ndarray
-    v_xd: np.ndarray
-    v_vd: np.ndarray
-
-
-def update_coefficients(method, m, k, b, dt) -> UpdateCoefficients:
-    """Coefficients of a method's one-step map, read off its step function by linearity.
-
-    ``x_{n+1} = xx x_n + xv v_n + x_xd x_d + x_vd v_d`` and likewise for ``v_{n+1}``.
-    Arguments are not validated here (see :func:`simulate`).
-    """
-    step = STEPS[check_method(method)]
-    m, k, b, dt = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (m, k, b, dt)))
-    one, zero = np.ones_like(m), np.zeros_like(m)
-    xx, vx = step(one, zero, dt, m, k, b, zero, zero)
-    xv, vv = step(zero, one, dt, m, k, b, zero, zero)
-    x_xd, v_xd = step(zero, zero, dt, m, k, b, one, zero)
-    x_vd, v_vd = step(zero, zero, dt, m, k, b, zero, one)
-    return UpdateCoefficients(xx, xv, vx, vv, x_xd, x_vd, v_xd, v_vd)
+from .stability import instability_message, is_stable_unchecked
+from .steps import (
+    METHODS,
+    STEPS,
+    UpdateCoefficients,
+    check_method,
+    exact_step,
+    explicit_euler_step,
+    rk4_step,
+    semi_implicit_euler_step,
+    stable_pd_step,
+    update_coefficients,
+)
 
 
 class Trajectory(NamedTuple):
@@ -131,14 +46,12 @@ class Trajectory(NamedTuple):
 def _target(name, value, steps):
     """A target as a constant, or as an array with one entry per step along its first axis."""
     arr = _validate.real_array(name, value)
-    if arr.ndim == 0:
-        return arr, False
-    if arr.shape[0] not in (1, steps):
+    if arr.ndim and arr.shape[0] not in (1, steps):
         raise ValueError(
             f"{name} must be a scalar or an array whose first (time) axis has length 1 or "
             f"steps={steps} (one target per step); got length {arr.shape[0]}"
         )
-    return arr, arr.shape[0] == steps
+    return arr
 
 
 def simulate(m, k, b, x0, v0, dt, steps, method="semi_implicit_euler", x_d=0.0, v_d=0.0):
@@ -188,30 +101,50 @@ def simulate(m, k, b, x0, v0, dt, steps, method="semi_implicit_euler", x_d=0.0, 
     >>> x.shape
     (101,)
     """
-    from . import stability  # imported here: stability builds on this module
-
     method = check_method(method)
     m, k, b = _validate.particle(m, k, b)
     x0 = _validate.real_array("x0", x0)
     v0 = _validate.real_array("v0", v0)
     dt, steps = _validate.time_step(dt), _validate.step_count(steps)
-    x_d, xd_moves = _target("x_d", x_d, steps)
-    v_d, vd_moves = _target("v_d", v_d, steps)
+    x_d = _target("x_d", x_d, steps)
+    v_d = _target("v_d", v_d, steps)
     m, k, b, x0, v0 = _validate.broadcast(m=m, k=k, b=b, x0=x0, v0=v0)
+    _batch_shape(m.shape, x_d, v_d)
+    return simulate_unchecked(m, k, b, x0, v0, dt, steps, method, x_d, v_d)
+
+
+def _batch_shape(shape, x_d, v_d):
+    """The batch shape: the particles' ``shape`` broadcast with the targets' non-time axes."""
     xd_row = x_d[0] if x_d.ndim else x_d
     vd_row = v_d[0] if v_d.ndim else v_d
     try:
-        batch = np.broadcast_shapes(m.shape, xd_row.shape, vd_row.shape)
+        return np.broadcast_shapes(shape, xd_row.shape, vd_row.shape)
     except ValueError:
         raise ValueError(
             f"the targets' non-time axes {xd_row.shape}, {vd_row.shape} do not broadcast with "
-            f"the particles' shape {m.shape}"
+            f"the particles' shape {shape}"
         ) from None
 
-    unstable = ~stability.is_stable(method, m, k, b, dt)
+
+def simulate_unchecked(m, k, b, x0, v0, dt, steps, method, x_d, v_d):
+    """:func:`simulate` on validated arguments; arguments are trusted: validated by the caller.
+
+    ``m, k, b, x0, v0`` are float arrays broadcast together, ``dt`` a float, ``steps`` an int,
+    ``method`` a name of :data:`METHODS`, and ``x_d, v_d`` float arrays as :func:`simulate`
+    accepts them (0-d, or with a first axis of length 1 or ``steps``). Warns about instability
+    as :func:`simulate` does, attributing the warning to the caller of the function that called
+    this one.
+    """
+    batch = _batch_shape(m.shape, x_d, v_d)
+    xd_moves = x_d.ndim > 0 and x_d.shape[0] == steps
+    vd_moves = v_d.ndim > 0 and v_d.shape[0] == steps
+    xd_row = x_d[0] if x_d.ndim else x_d
+    vd_row = v_d[0] if v_d.ndim else v_d
+
+    unstable = ~is_stable_unchecked(method, m, k, b, dt)
     if unstable.any():
-        warnings.warn(stability.instability_message(method, m, k, b, dt, unstable),
-                      RuntimeWarning, stacklevel=2)
+        warnings.warn(instability_message(method, m, k, b, dt, unstable),
+                      RuntimeWarning, stacklevel=3)
 
     c = update_coefficients(method, m, k, b, dt)
     if xd_moves or vd_moves:
@@ -253,3 +186,8 @@ def _run(coef, x0, v0, drive_x, drive_v, moving, steps):
         vn1 += tmp
         vn1 += drive_v[j]
     return x, v
+
+
+__all__ = ["STEPS", "METHODS", "check_method", "UpdateCoefficients", "update_coefficients",
+           "explicit_euler_step", "semi_implicit_euler_step", "rk4_step", "stable_pd_step",
+           "exact_step", "Trajectory", "simulate", "simulate_unchecked"]

@@ -15,6 +15,17 @@ costs the same few array operations). Near the branch point the argument enters 
 its distance from :math:`-1/e`, computed in two-word arithmetic, which keeps the result accurate
 to a few units in the last place where a direct evaluation loses half of its digits.
 
+Measured reasons for not calling :func:`scipy.special.lambertw` (scipy 1.17, numpy 2.4, one
+million arguments ``z = -exp(-1 - q)`` with ``q`` uniform on [0, 30]):
+
+- speed: on :math:`W_{-1}` scipy takes 278 ms, :func:`lambertw` 38 ms and :func:`lambertw_negexp`
+  20 ms; the kernel :func:`e_lower_unchecked` that :mod:`pdlib.bvp` calls runs at about 40 million
+  arguments per second. On :math:`W_0` :func:`lambertw` and scipy both take about 105 ms;
+- accuracy next to the branch point: at ``z = -1/e + 1e-10`` scipy's relative error is 2e-5 on
+  :math:`W_{-1}` and 2e-12 on :math:`W_0` (3e-7 and 3e-10 at ``1e-14``); here it is below 1.2e-16;
+- underflow: for ``q > 744`` the argument ``z`` rounds to 0 and scipy returns ``-inf`` on
+  :math:`W_{-1}`, while ``lambertw_negexp(800.0)`` is ``-807.694...``.
+
 On the negative axis both branches are written :math:`w = -y` with :math:`y > 0` solving
 
 .. math:: y - 1 - \\ln y = q, \\qquad z = -e^{-1-q}, \\quad q \\ge 0,
@@ -27,9 +38,9 @@ function: there :math:`q` is known in closed form while :math:`z` itself may und
 from __future__ import annotations
 
 import numpy as np
+from numpy.polynomial.polynomial import polyval
 
 from . import _validate
-from .model import _scalar
 
 #: 1/e as a two-word sum ``_INV_E_HI + _INV_E_LO`` (``_INV_E_HI`` is the double nearest 1/e).
 _INV_E_HI = 0.36787944117144233
@@ -54,16 +65,6 @@ _LOG_M2 = float(np.log(-_M2 / np.sqrt(2.0)))  # ln(|M2| / sqrt 2), folded into t
 
 #: Guard added to divisors that vanish only at the branch point itself.
 _TINY = 1e-300
-
-
-def _poly(coeffs, x):
-    """``sum_n coeffs[n] x^(n+1)`` by Horner's rule."""
-    out = np.full_like(x, coeffs[-1])
-    for c in coeffs[-2::-1]:
-        out *= x
-        out += c
-    out *= x
-    return out
 
 
 def _halley(y, residual, lower, d=None, den=None):
@@ -98,8 +99,10 @@ def _flat(func):
     return wrapper
 
 
-def _e_lower(q, out=None, work=None):
-    """``e = y - 1 >= 0`` with ``y = -W_{-1}(-exp(-1 - q))``, for ``q >= 0`` (validated 1-d arrays).
+def e_lower_unchecked(q, out=None, work=None):
+    """``e = y - 1 >= 0`` with ``y = -W_{-1}(-exp(-1 - q))``, for ``q >= 0``.
+
+    Arguments are trusted: validated by the caller (``q`` a 1-d float array).
 
     Barry et al.'s starting value, written for ``e`` (so that it keeps its digits next to the
     branch point, where ``y`` rounds to 1), then one Fritsch step (Fritsch, Shafer & Crowley
@@ -154,23 +157,24 @@ def _e_lower(q, out=None, work=None):
 @_flat
 def _y_lower(q):
     """``y = -W_{-1}(-exp(-1 - q)) >= 1`` for ``q >= 0`` (validated 1-d arrays)."""
-    y = _e_lower(q)
+    y = e_lower_unchecked(q)
     y += 1.0
     return y
 
 
 @_flat
-def _y_upper(q, t=None):
+def y_upper_unchecked(q, t=None):
     """``y = -W_0(-exp(-1 - q))`` in ``(0, 1]`` for ``q >= 0``.
 
+    Arguments are trusted: validated by the caller (``q`` a float array of any shape).
     ``t`` is the argument ``-z = exp(-1 - q)`` when the caller knows it exactly (then the
     residual is formed from ``t`` away from the branch point, which keeps tiny ``t`` exact).
     """
     s = np.sqrt(2.0 * q)
     near = ~(s >= 1.5)  # NaN (q < 0, no real W) goes with the series, which keeps it NaN
-    y_near = 1.0 + _poly(_SERIES_S, -s)
+    y_near = 1.0 + polyval(-s, (0.0,) + _SERIES_S)
     tt = np.exp(-1.0 - q) if t is None else t
-    y = np.where(near, y_near, _poly(_SERIES_T, tt))
+    y = np.where(near, y_near, polyval(tt, (0.0,) + _SERIES_T))
     with np.errstate(divide="ignore", invalid="ignore"):
         for _ in range(2):
             res = (y - 1.0) - np.log(y) - q
@@ -246,17 +250,17 @@ def lambertw(z, branch=0):
     z = _validate.real_array("z", z)
     if np.any(z < BRANCH_POINT):
         raise ValueError(f"z must be >= -1/e = {BRANCH_POINT!r} for a real W, got "
-                         f"{_validate._describe(z, z < BRANCH_POINT)}")
+                         f"{_validate.describe(z, z < BRANCH_POINT)}")
     if branch == -1 and np.any(z >= 0):
-        raise ValueError(f"z must be < 0 on branch -1, got {_validate._describe(z, z >= 0)}")
+        raise ValueError(f"z must be < 0 on branch -1, got {_validate.describe(z, z >= 0)}")
     if branch == -1:
-        return _scalar(-_y_lower(_q_of(z)))
+        return _validate.unwrap(-_y_lower(_q_of(z)))
     neg = z < 0
     zn = np.where(neg, z, -0.1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        w_neg = -_y_upper(_q_of(zn), t=-zn)
+        w_neg = -y_upper_unchecked(_q_of(zn), t=-zn)
         w_pos = _w_positive(np.where(neg | (z == 0), 1.0, z))
-    return _scalar(np.where(neg, w_neg, np.where(z == 0, 0.0, w_pos)))
+    return _validate.unwrap(np.where(neg, w_neg, np.where(z == 0, 0.0, w_pos)))
 
 
 def lambertw_negexp(q, branch=-1):
@@ -290,5 +294,6 @@ def lambertw_negexp(q, branch=-1):
     """
     branch = _check_branch(branch)
     q = _validate.nonnegative("q", q)
-    y = _y_lower(q) if branch == -1 else _y_upper(q)
-    return _scalar(-y)
+    y = _y_lower(q) if branch == -1 else y_upper_unchecked(q)
+    return _validate.unwrap(-y)
+

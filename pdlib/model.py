@@ -43,7 +43,7 @@ def natural_frequency(m, k):
     """
     m = _validate.positive("m", m)
     k = _validate.nonnegative("k", k)
-    return _scalar(np.sqrt(k / m))
+    return _validate.unwrap(np.sqrt(k / m))
 
 
 def critical_damping(m, k):
@@ -56,7 +56,12 @@ def critical_damping(m, k):
     """
     m = _validate.positive("m", m)
     k = _validate.nonnegative("k", k)
-    return _scalar(2.0 * np.sqrt(k * m))
+    return _validate.unwrap(critical_damping_unchecked(m, k))
+
+
+def critical_damping_unchecked(m, k):
+    """:func:`critical_damping` ``2 sqrt(k m)``; arguments are trusted: validated by the caller."""
+    return 2.0 * np.sqrt(k * m)
 
 
 def damping_ratio(m, k, b):
@@ -71,12 +76,15 @@ def damping_ratio(m, k, b):
     0.5
     """
     m, k, b = _validate.particle(m, k, b)
-    return _scalar(_damping_ratio(m, k, b))
+    return _validate.unwrap(damping_ratio_unchecked(m, k, b))
 
 
-def _damping_ratio(m, k, b):
-    """:func:`damping_ratio` on validated arrays (inf for a damper alone, 0 for a free particle)."""
-    bc = 2.0 * np.sqrt(k * m)
+def damping_ratio_unchecked(m, k, b):
+    """:func:`damping_ratio` (inf for a damper alone, 0 for a free particle).
+
+    Arguments are trusted: validated by the caller.
+    """
+    bc = critical_damping_unchecked(m, k)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(bc > 0, b / np.where(bc > 0, bc, 1.0), np.where(b > 0, np.inf, 0.0))
 
@@ -94,10 +102,10 @@ def regime(m, k, b):
     ('critical', 'overdamped', 'underdamped')
     """
     m, k, b = _validate.particle(m, k, b)
-    bc = 2.0 * np.sqrt(k * m)
+    bc = critical_damping_unchecked(m, k)
     critical = np.abs(b - bc) <= CRITICAL_RTOL * np.maximum(bc, np.finfo(float).tiny)
     out = np.where(critical, "critical", np.where(b > bc, "overdamped", "underdamped"))
-    return str(out) if out.ndim == 0 else out
+    return _validate.unwrap(out, str)
 
 
 def steady_state(m, k, b, x_d, v_d=0.0):
@@ -132,7 +140,7 @@ def steady_state(m, k, b, x_d, v_d=0.0):
         )
     with np.errstate(divide="ignore", invalid="ignore"):
         offset = np.where(k > 0, b * v_d / np.where(k > 0, k, 1.0), 0.0)
-    return _scalar(x_d + offset)
+    return _validate.unwrap(x_d + offset)
 
 
 def pd_force(x, v, x_d, v_d, k, b):
@@ -148,15 +156,10 @@ def pd_force(x, v, x_d, v_d, k, b):
     x, v = _validate.real_array("x", x), _validate.real_array("v", v)
     x_d, v_d = _validate.real_array("x_d", x_d), _validate.real_array("v_d", v_d)
     k, b = _validate.nonnegative("k", k), _validate.nonnegative("b", b)
-    return _scalar(_force(x, v, x_d, v_d, k, b))
+    return _validate.unwrap(pd_force_unchecked(x, v, x_d, v_d, k, b))
 
 
-def _force(x, v, x_d, v_d, k, b):
-    """:func:`pd_force` without validation, for the integrators' inner loops."""
+def pd_force_unchecked(x, v, x_d, v_d, k, b):
+    """:func:`pd_force` for the one-step maps; arguments are trusted: validated by the caller."""
     return k * (x_d - x) + b * (v_d - v)
 
-
-def _scalar(arr):
-    """Return a Python float for 0-d results, the array otherwise."""
-    arr = np.asarray(arr)
-    return float(arr) if arr.ndim == 0 else arr

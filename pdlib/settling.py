@@ -31,8 +31,7 @@ import numpy as np
 from scipy.optimize import elementwise
 
 from . import _validate
-from .analytic import flow
-from .model import _scalar
+from .analytic import flow, modes
 
 #: Upper bound on the doublings used to bracket the last crossing when no later velocity zero
 #: bounds it (each doubling doubles the time span; far fewer than this are ever needed).
@@ -107,7 +106,7 @@ def time_to_within(eps, x0, v0, m, k, b, x_d=0.0):
     if decaying.any():
         out[decaying] = _decaying(eps[decaying], e0[decaying], v0[decaying],
                                   m[decaying], k[decaying], b[decaying])
-    return _scalar(out.reshape(shape))
+    return _validate.unwrap(out.reshape(shape))
 
 
 def _free_particle(eps, e0, v0, m, b):
@@ -141,9 +140,8 @@ def _crossing(t, e0, v0, m, k, b, side, eps):
     return side * _error(t, e0, v0, m, k, b) - eps
 
 
-def _velocity_zero_ratio(e0, v0, m, k, b):
+def _velocity_zero_ratio(e0, v0, m, k, sigma):
     """``r`` with ``S(t)/C(t) = r`` at the velocity's zeros (see :mod:`pdlib.analytic`)."""
-    sigma = -b / (2.0 * m)
     den = sigma * v0 - (k / m) * e0  # v(t) = e^{sigma t} (C(t) v0 + S(t) den)
     with np.errstate(divide="ignore", invalid="ignore"):
         r = np.where(den != 0, -v0 / np.where(den != 0, den, 1.0), np.copysign(np.inf, -v0))
@@ -153,11 +151,11 @@ def _velocity_zero_ratio(e0, v0, m, k, b):
 def _decaying(eps, e0, v0, m, k, b):
     """Settling time for k > 0, b > 0 (all three regimes), on flat arrays."""
     n = e0.size
-    sigma = -b / (2.0 * m)
-    d2 = (b * b - 4.0 * k * m) / (4.0 * m * m)  # delta^2: > 0 overdamped, < 0 underdamped
+    md = modes(m, k, b)
+    sigma, d2 = md.sigma, md.d2  # d2 = delta^2: > 0 overdamped, < 0 underdamped
     rate = np.sqrt(np.abs(d2))  # delta, or the damped frequency omega_d
     under = d2 < 0
-    r = _velocity_zero_ratio(e0, v0, m, k, b)
+    r = _velocity_zero_ratio(e0, v0, m, k, sigma)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         y = rate * r  # NaN for 0 * inf (critical damping, den = 0): no velocity zero, as wanted
         # r * atanh(y) / y and r * atan(y) / y, written so that y -> 0 (critical damping) is exact
@@ -207,7 +205,7 @@ def _decaying(eps, e0, v0, m, k, b):
     # no velocity zero ends the stretch: e decays monotonically; double the span until inside
     open_end = ~np.isfinite(hi_a)
     if open_end.any():
-        slow = np.where(d2[idx] > 0, -(ka / ma) / (-sigma[idx] + rate[idx]), sigma[idx])
+        slow = np.where(d2[idx] > 0, md.slow[idx], sigma[idx])
         span = np.where(open_end, 1.0 / -slow, 0.0)
         hi_a = np.where(open_end, lo_a + span, hi_a)
         pending = open_end & (_crossing(hi_a, *args) > 0)

@@ -17,11 +17,13 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from numpy.polynomial.polynomial import polyval
 from numpy.typing import ArrayLike
+from scipy.optimize import elementwise
 
 from . import _validate
-from .integrators import METHODS, check_method, update_coefficients
-from .model import _damping_ratio
+from .model import damping_ratio_unchecked
+from .steps import METHODS, check_method, update_coefficients
 
 #: Tolerance on the spectral radius: growth by less than this per step does not count.
 RADIUS_TOL = 1e-12
@@ -46,7 +48,7 @@ _RK4_REAL_EDGE = float(-min(r.real for r in np.roots([1.0, 4.0, 12.0, 24.0])
 
 
 def _matrix(c):
-    """Stack the entries of :class:`~pdlib.integrators.UpdateCoefficients` into 2x2 matrices."""
+    """Stack the entries of :class:`~pdlib.steps.UpdateCoefficients` into 2x2 matrices."""
     return np.stack([np.stack([c.xx, c.xv], -1), np.stack([c.vx, c.vv], -1)], -2)
 
 
@@ -196,33 +198,31 @@ def stable_region(method: str, h_omega: ArrayLike, zeta: ArrayLike) -> np.ndarra
     return _bounded(dimensionless_matrix(method, h_omega, zeta))
 
 
+def _rk4_poly(u, *coeffs):
+    """:func:`_rk4_limit_poly` at ``u``, its coefficients given highest power first."""
+    return polyval(u, coeffs[::-1], tensor=False)
+
+
 def _rk4_limit(zeta):
     """RK4's largest stable h*omega: the root of :func:`_rk4_limit_poly` in (2, 3) below critical
     damping, ``_RK4_REAL_EDGE`` over the fastest real rate at and above it."""
     zeta = np.asarray(zeta, float)
     zu = np.minimum(zeta, 1.0)
-    coeffs = _rk4_limit_poly(zu)
-
-    def poly(u):
-        out = np.zeros_like(u)
-        for c in coeffs:
-            out = out * u + c
-        return out
-
-    lo, hi = np.full(zu.shape, 2.0), np.full(zu.shape, 3.0)  # poly(2) < 0 < poly(3) on [0, 1]
-    for _ in range(64):
-        mid = 0.5 * (lo + hi)
-        above = poly(mid) > 0
-        hi = np.where(above, mid, hi)
-        lo = np.where(above, lo, mid)
+    coeffs = np.broadcast_arrays(*_rk4_limit_poly(zu))
+    # the polynomial is negative at 2 and positive at 3 for every zeta in [0, 1]
+    res = elementwise.find_root(_rk4_poly, (2.0, 3.0), args=tuple(coeffs))
     fastest = zeta + np.sqrt(np.maximum(zeta * zeta - 1.0, 0.0))
     with np.errstate(divide="ignore"):
         real = _RK4_REAL_EDGE / np.maximum(fastest, 1.0)
-    return np.where(zeta < 1.0, hi, real)
+    return np.where(zeta < 1.0, res.x, real)
 
 
-def _closed_form_limit(method, zeta):
-    """Largest stable h*omega where a closed form is known (see the discrete-simulation chapter)."""
+def _limit(method, zeta):
+    """Largest stable h*omega from its closed form (see the discrete-simulation chapter).
+
+    ``zeta`` is a validated float array (or a float); the result is a float array of its shape.
+    """
+    zeta = np.asarray(zeta, dtype=float)
     if method == "explicit_euler":
         return np.where(zeta <= 1.0, 2.0 * zeta, 2.0 * (zeta - np.sqrt(np.maximum(zeta**2 - 1.0, 0))))
     if method == "semi_implicit_euler":
@@ -231,16 +231,15 @@ def _closed_form_limit(method, zeta):
         return 2.0 / 3.0 * (zeta + np.sqrt(zeta**2 + 3.0))
     if method == "rk4":
         return _rk4_limit(zeta)
-    if method == "exact":
-        return np.full_like(zeta, np.inf)
-    return None
+    return np.full_like(zeta, np.inf)  # exact
 
 
 def numeric_limit(method, zeta, u_max=64.0, grid=4096, iterations=60):
     """Largest stable h*omega found from the spectral radius alone (no closed form used).
 
     Scans ``h omega`` on a grid up to ``u_max`` for the first step whose update matrix has
-    spectral radius above ``1 + RADIUS_TOL`` and refines that crossing by bisection.
+    spectral radius above ``1 + RADIUS_TOL`` and refines that crossing with a bracketing root
+    solve (:func:`scipy.optimize.elementwise.find_root`, at most ``iterations`` steps).
     Returns ``inf`` where no unstable step is found below ``u_max``. Memory grows as
     ``zeta.size * grid``: meant for checks on a few hundred damping ratios, not for batches.
     """
@@ -254,13 +253,15 @@ def numeric_limit(method, zeta, u_max=64.0, grid=4096, iterations=60):
     lo = np.where(first > 0, us[np.maximum(first - 1, 0)], 0.0)
     hi = np.where(first >= 0, us[np.maximum(first, 0)], np.inf)
     finite = first >= 0
-    for _ in range(iterations):
-        mid = np.where(finite, 0.5 * (lo + np.where(finite, hi, 0.0)), 0.0)
-        grows = _radius(_dimensionless(method, mid, z)) > 1.0 + RADIUS_TOL
-        hi = np.where(finite & grows, mid, hi)
-        lo = np.where(finite & ~grows, mid, lo)
-    out = np.where(finite, hi, np.inf).reshape(zeta.shape)
-    return float(out) if out.ndim == 0 else out
+    out = np.full(z.shape, np.inf)
+    if finite.any():
+        def excess(u, zz):
+            return _radius(_dimensionless(method, u, zz)) - (1.0 + RADIUS_TOL)
+
+        res = elementwise.find_root(excess, (lo[finite], hi[finite]), args=(z[finite],),
+                                    maxiter=iterations)
+        out[finite] = res.x
+    return _validate.unwrap(out.reshape(zeta.shape))
 
 
 def stability_limit(method, zeta):
@@ -273,7 +274,8 @@ def stability_limit(method, zeta):
     - semi-implicit Euler: ``2 (sqrt(zeta^2 + 1) - zeta)``;
     - stable PD: ``(2/3) (zeta + sqrt(zeta^2 + 3))``;
     - RK4: ``2.7853 / (zeta + sqrt(zeta^2 - 1))`` for ``zeta >= 1``; below, the one positive
-      root of a degree-7 polynomial in ``h omega`` (found by bisection; ``2 sqrt(2)`` at 0);
+      root of a degree-7 polynomial in ``h omega`` (found by a bracketing root solve,
+      :func:`scipy.optimize.elementwise.find_root`; ``2 sqrt(2)`` at 0);
     - exact: ``inf``.
 
     Vectorized over ``zeta``.
@@ -287,11 +289,7 @@ def stability_limit(method, zeta):
     """
     method = check_method(method)
     zeta = _validate.nonnegative("zeta", zeta)
-    out = _closed_form_limit(method, zeta)
-    if out is None:  # pragma: no cover - every method has a closed form
-        out = numeric_limit(method, zeta)
-    out = np.asarray(out, dtype=float)
-    return float(out) if out.ndim == 0 else out
+    return _validate.unwrap(_limit(method, zeta))
 
 
 def max_stiffness(method: str, zeta: ArrayLike, dt: ArrayLike, m: ArrayLike = 1.0):
@@ -321,8 +319,7 @@ def max_stiffness(method: str, zeta: ArrayLike, dt: ArrayLike, m: ArrayLike = 1.
     zeta = _validate.nonnegative("zeta", zeta)
     dt = _validate.positive("dt", dt)
     m = _validate.positive("m", m)
-    out = m * (np.asarray(stability_limit(method, zeta)) / dt) ** 2
-    return float(out) if np.ndim(out) == 0 else out
+    return _validate.unwrap(m * (_limit(method, zeta) / dt) ** 2)
 
 
 def stable_pd_max_stiffness(m: ArrayLike, b: ArrayLike, dt: ArrayLike):
@@ -341,8 +338,7 @@ def stable_pd_max_stiffness(m: ArrayLike, b: ArrayLike, dt: ArrayLike):
     m = _validate.positive("m", m)
     b = _validate.nonnegative("b", b)
     dt = _validate.positive("dt", dt)
-    out = (4.0 * m + 2.0 * b * dt) / (3.0 * dt * dt)
-    return float(out) if np.ndim(out) == 0 else out
+    return _validate.unwrap((4.0 * m + 2.0 * b * dt) / (3.0 * dt * dt))
 
 
 class EffectiveOscillator(NamedTuple):
@@ -413,9 +409,7 @@ def effective_damping(method: str, h_omega: ArrayLike, zeta: ArrayLike) -> Effec
         prod = np.where(prod > 0, prod, np.nan)
         eff_zeta = -total / (2.0 * np.sqrt(prod)) + 0.0  # + 0.0: no negative zero
         ratio = np.sqrt(prod) / u
-    if eff_zeta.ndim == 0:
-        return EffectiveOscillator(float(eff_zeta), float(ratio))
-    return EffectiveOscillator(eff_zeta, ratio)
+    return EffectiveOscillator(_validate.unwrap(eff_zeta), _validate.unwrap(ratio))
 
 
 def is_stable(method, m, k, b, dt):
@@ -433,11 +427,16 @@ def is_stable(method, m, k, b, dt):
     method = check_method(method)
     m, k, b = _validate.particle(m, k, b)
     dt = _validate.positive("dt", dt)
+    return is_stable_unchecked(method, m, k, b, dt)
+
+
+def is_stable_unchecked(method, m, k, b, dt):
+    """:func:`is_stable`; arguments are trusted: validated by the caller."""
     m, k, b, dt = np.broadcast_arrays(m, k, b, dt)
     spring = k > 0
     omega = np.sqrt(k / m)
-    zeta = np.where(spring, _damping_ratio(m, k, b), 0.0)  # k = 0 is judged below
-    ok = dt * omega < stability_limit(method, zeta)
+    zeta = np.where(spring, damping_ratio_unchecked(m, k, b), 0.0)  # k = 0 is judged below
+    ok = dt * omega < _limit(method, zeta)
     if not spring.all():
         vv = update_coefficients(method, m, k, b, dt).vv
         ok = np.where(spring, ok, np.abs(vv) <= 1.0 + RADIUS_TOL)
@@ -445,13 +444,17 @@ def is_stable(method, m, k, b, dt):
 
 
 def instability_message(method, m, k, b, dt, unstable):
-    """Warning text naming the stability limit that the first unstable particle exceeds."""
+    """Warning text naming the stability limit that the first unstable particle exceeds.
+
+    Arguments are trusted: validated by the caller (``unstable`` is the boolean array of
+    :func:`is_stable_unchecked` negated).
+    """
     m, k, b = (np.broadcast_to(a, unstable.shape)[unstable].flat[0] for a in (m, k, b))
     count = int(np.count_nonzero(unstable))
     who = "the particle" if unstable.size == 1 else f"{count} of {unstable.size} particles"
     if k > 0:
-        zeta = float(_damping_ratio(m, k, b))
-        limit = stability_limit(method, zeta)
+        zeta = float(damping_ratio_unchecked(m, k, b))
+        limit = float(_limit(method, zeta))
         return (
             f"{method} is unstable for {who}: dt*sqrt(k/m) = {dt * np.sqrt(k / m):.6g} is at or "
             f"beyond its stability limit {limit:.6g} for damping ratio {zeta:.6g}; the "
@@ -464,7 +467,7 @@ def instability_message(method, m, k, b, dt, unstable):
     )
 
 
-__all__ = ["METHODS", "RADIUS_TOL", "update_matrix", "spectral_radius", "dimensionless_matrix",
+__all__ = ["METHODS", "RADIUS_TOL", "is_stable_unchecked", "update_matrix", "spectral_radius", "dimensionless_matrix",
            "dimensionless_radius", "stable_region", "stability_limit", "numeric_limit",
            "max_stiffness", "stable_pd_max_stiffness", "EffectiveOscillator", "effective_damping",
            "is_stable", "instability_message"]

@@ -105,7 +105,7 @@ HUMAN = pa.TwoLinkArm(m1=2.0, m2=1.5, l1=0.3, l2=0.35, links="rod", g=9.81)
 def ivp(arm, controller, q0, qd0, t_eval, rtol=1e-11, atol=1e-12):
     def rhs(t, s):
         q, qd = s[:2], s[2:]
-        return np.concatenate([qd, arm._accel(q, qd, controller(t, q, qd))])  # M^-1 (tau - C qd - G)
+        return np.concatenate([qd, arm.forward_dynamics_unchecked(q, qd, controller(t, q, qd))])  # M^-1 (tau - C qd - G)
 
     sol = solve_ivp(rhs, (t_eval[0], t_eval[-1]), np.r_[q0, qd0], t_eval=t_eval, method="DOP853",
                     rtol=rtol, atol=atol)
@@ -565,3 +565,23 @@ def test_animation_frames_and_offline_html(tracked_runs):
         arm_animation(HUMAN, runs, ref, frames=1)
     with pytest.raises(ValueError, match="colors must be a sequence of matplotlib colours"):
         animation_html(anim, colors=["not a colour"])
+
+
+def test_forward_dynamics_broadcasts_a_batch_of_torques_over_one_pose():
+    rng = np.random.default_rng(11)
+    q, qd, tau = rng.uniform(-2, 2, 2), rng.uniform(-2, 2, 2), rng.uniform(-5, 5, (4, 2))
+    batch = HUMAN.forward_dynamics(q, qd, tau)
+    assert batch.shape == (4, 2)
+    for row, t in zip(batch, tau):
+        np.testing.assert_allclose(row, HUMAN.forward_dynamics(q, qd, t), rtol=1e-14, atol=1e-13)
+        np.testing.assert_allclose(HUMAN.inverse_dynamics(q, qd, row), t, rtol=1e-12, atol=1e-12)
+
+
+def test_the_public_kernels_agree_with_the_validated_methods():
+    q, qd, tau = np.array([0.4, -0.3]), np.array([1.0, 2.0]), np.array([0.5, -1.5])
+    np.testing.assert_array_equal(HUMAN.mass_matrix_unchecked(q), HUMAN.mass_matrix(q))
+    np.testing.assert_array_equal(HUMAN.gravity_torque_unchecked(q), HUMAN.gravity_torque(q))
+    np.testing.assert_array_equal(HUMAN.forward_dynamics_unchecked(q, qd, tau),
+                                  HUMAN.forward_dynamics(q, qd, tau))
+    np.testing.assert_array_equal(HUMAN.inverse_dynamics_unchecked(q, qd, tau),
+                                  HUMAN.inverse_dynamics(q, qd, tau))

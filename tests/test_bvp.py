@@ -556,6 +556,38 @@ def test_velocity_arrays_broadcast_entry_by_entry():
         assert (k[i], b[i], s[i]) == arrival_gains_with_velocity(0.0, 0.0, 1.0, v_d[i], 1.0)
 
 
+@pytest.mark.parametrize("seed", range(2))
+def test_velocity_exponents_equal_brentq_on_a_scanned_bracket(seed):
+    """All requests solved in one call, against brentq one request at a time.
+
+    The roots of ``end_velocity(g) = v_d`` are found independently of pdlib's brackets: sign
+    changes on a scan of ln(g T), each refined by brentq; 'stiff' is the largest, 'soft' the
+    smallest.
+    """
+    cases = _velocity_cases(10 + seed, n=30)
+    columns = [np.array(column) for column in zip(*cases)]
+    log_u = np.linspace(-25.0, 8.0, 3301)
+    for solution, pick in (("stiff", -1), ("soft", 0)):
+        k, _, _ = arrival_gains_with_velocity(*columns, solution=solution)
+        for i, (x0, v0, x_d, v_d, T, m) in enumerate(cases):
+            def f(lu, x0=x0, v0=v0, x_d=x_d, v_d=v_d, T=T):
+                return end_velocity(np.exp(lu) / T, x0, v0, x_d, T) - v_d
+
+            values = f(log_u)
+            changes = np.flatnonzero(np.sign(values[:-1]) * np.sign(values[1:]) < 0)
+            assert changes.size in (1, 2)
+            j = changes[pick]
+            root = brentq(f, log_u[j], log_u[j + 1], xtol=1e-15, rtol=4 * EPS)
+            assert math.sqrt(k[i] / m) * T == pytest.approx(math.exp(root), rel=1e-12)
+
+
+def test_velocity_array_message_names_the_first_failing_entry():
+    with pytest.raises(ValueError, match="v_d = 2.5 cannot be met"):
+        arrival_gains_with_velocity([0.0, 1.0], 0.0, 1.0, [2.5, 0.0], 1.0)
+    with pytest.raises(ValueError, match="at rest on its target"):
+        arrival_gains_with_velocity([1.0, 0.0], 0.0, 1.0, [0.0, 2.5], 1.0)
+
+
 # -- the chapter's figures draw what pdlib computes -------------------------------------------
 
 

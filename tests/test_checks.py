@@ -181,3 +181,15 @@ def test_in_a_notebook_a_failure_shows_only_the_message():
     assert shown.startswith("✘ steady_state is not right yet.")
     assert "the paper's typo" in shown
     assert "Traceback" not in shown and "File \"" not in shown and "site-packages" not in shown
+
+
+def test_the_package_shows_the_engine_and_the_catalogue(monkeypatch):
+    from pdlib.checks import catalogue, engine
+
+    assert checks.CATALOGUE is catalogue.CATALOGUE
+    assert checks.Exercise is engine.Exercise and checks.CheckFailed is engine.CheckFailed
+    assert checks.RESULTS_ENV == "PDLIB_CHECK_RESULTS" and checks.STATUSES == engine.STATUSES
+    assert checks.__all__ == ["CheckFailed", "CATALOGUE", "STATUSES", *checks.CATALOGUE]
+    assert "CASE_TIMEOUT" in dir(checks)
+    monkeypatch.setattr(checks, "CASE_TIMEOUT", 1.5)
+    assert engine.CASE_TIMEOUT == 1.5 == checks.CASE_TIMEOUT

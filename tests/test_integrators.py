@@ -1,5 +1,7 @@
 """pdlib.simulate: each method against oracles, convergence orders, batching, bad input."""
 
+import collections
+import inspect
 import warnings
 
 import control
@@ -8,7 +10,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import pdlib
-from pdlib import integrators
+from pdlib import _validate, integrators, steps
 
 from conftest import particles
 
@@ -204,3 +206,72 @@ def test_update_coefficients_are_linear_in_the_state():
     x, v = integrators.rk4_step(0.3, -0.8, 0.05, 1.3, 7.0, 0.4, 0.2, 0.1)
     assert x == pytest.approx(c.xx * 0.3 + c.xv * -0.8 + c.x_xd * 0.2 + c.x_vd * 0.1, rel=1e-14)
     assert v == pytest.approx(c.vx * 0.3 + c.vv * -0.8 + c.v_xd * 0.2 + c.v_vd * 0.1, rel=1e-14)
+
+
+def _record_validated_names(monkeypatch):
+    """Wrap every public helper of pdlib._validate; return the list of argument names checked.
+
+    A name is counted once per outermost call of a helper that takes it (the name first, or
+    ``steps`` for step_count): composite helpers without a name (particle, time_step) reach those
+    through the module and are seen there, and a helper built on others counts once.
+    """
+    names, depth = [], [0]
+    for attr, fn in list(vars(_validate).items()):
+        if attr.startswith("_") or not inspect.isfunction(fn) or fn.__module__ != _validate.__name__:
+            continue
+        params = list(inspect.signature(fn).parameters)
+        if attr == "step_count":
+            label = lambda args, kw: "steps"  # noqa: E731
+        elif params and params[0] == "name":
+            label = lambda args, kw: args[0] if args else kw["name"]  # noqa: E731
+        else:
+            label = None
+
+        def wrapper(*args, _fn=fn, _label=label, **kw):
+            if _label is None:
+                return _fn(*args, **kw)
+            if depth[0] == 0:
+                names.append(_label(args, kw))
+            depth[0] += 1
+            try:
+                return _fn(*args, **kw)
+            finally:
+                depth[0] -= 1
+
+        monkeypatch.setattr(_validate, attr, wrapper)
+    return names
+
+
+SIMULATE_ARGUMENTS = ("m", "k", "b", "x0", "v0", "dt", "steps", "method", "x_d", "v_d")
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_simulate_validates_each_argument_once(monkeypatch, method):
+    names = _record_validated_names(monkeypatch)
+    pdlib.simulate([1.0, 2.0], 4.0, 1.0, 1.0, 0.0, 0.01, 20, method=method)
+    assert collections.Counter(names) == dict.fromkeys(SIMULATE_ARGUMENTS, 1)
+
+
+def test_simulate_validates_each_argument_once_when_it_warns(monkeypatch):
+    """The instability warning and moving targets take no second look at the arguments."""
+    names = _record_validated_names(monkeypatch)
+    x_d = np.linspace(0.0, 1.0, 5)[:, None] * np.ones(3)
+    with pytest.warns(RuntimeWarning, match="1 of 3 particles"):
+        pdlib.simulate(1.0, np.array([1.0, 4.0, 9.0]), 0.0, 1.0, 0.0, 0.9, 5, x_d=x_d, v_d=[0.5])
+    assert collections.Counter(names) == dict.fromkeys(SIMULATE_ARGUMENTS, 1)
+
+
+def test_simulate_unchecked_matches_simulate():
+    m, k, b = np.array([1.0, 2.0]), np.array([4.0, 9.0]), np.array([1.0, 0.5])
+    x0, v0 = np.array([1.0, -1.0]), np.array([0.0, 2.0])
+    x_d, v_d = np.linspace(0.0, 1.0, 30)[:, None], np.asarray(0.2)
+    for method in METHODS:
+        ref = pdlib.simulate(m, k, b, x0, v0, 0.02, 30, method=method, x_d=x_d, v_d=v_d)
+        out = integrators.simulate_unchecked(m, k, b, x0, v0, 0.02, 30, method, x_d, v_d)
+        for a, c in zip(ref, out):
+            np.testing.assert_array_equal(a, c)
+
+
+def test_step_names_are_re_exported_from_integrators():
+    for name in steps.__all__:
+        assert getattr(integrators, name) is getattr(steps, name)

@@ -155,7 +155,7 @@ def test_negexp_matches_mpmath(branch):
 def test_lower_kernel_returns_y_minus_1_to_the_precision_of_y():
     """pdlib.bvp takes ln y = log1p(e) from e = y - 1, as the W_{-1} kernel returns it."""
     q = np.concatenate([[0.0], np.logspace(-300, 5, 600), np.linspace(0.0, 30.0, 601)[1:]])
-    e = lw._e_lower(q)
+    e = lw.e_lower_unchecked(q)
     with mpmath.workdps(50):
         ref = np.array([float(-mpmath.lambertw(-mpmath.exp(-1 - mpmath.mpf(float(v))), -1).real - 1)
                         for v in q])

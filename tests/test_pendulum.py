@@ -5,7 +5,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import pdlib
-from pdlib import pendulum
+from pdlib.arm import pendulum
 
 
 def test_computed_torque_gives_the_particle_error_dynamics():
@@ -39,3 +39,12 @@ def test_bad_input(kw, match):
     args.update(kw)
     with pytest.raises(ValueError, match=match):
         pendulum.computed_torque(**args)
+
+
+def test_the_pendulum_law_lives_beside_the_arms_own():
+    assert pendulum.computed_torque is not pdlib.arm.computed_torque
+    assert pdlib.arm.pendulum is pendulum
+    tau = pendulum.computed_torque(0.3, 0.0, 0.5, 0.0, 0.0, 25.0, 10.0, 1.0, 1.0, 9.81)
+    assert type(tau) is float
+    batch = pendulum.computed_torque(np.array([0.3, 0.4]), 0.0, 0.5, 0.0, 0.0, 25.0, 10.0, 1.0, 1.0, 9.81)
+    assert batch.shape == (2,) and batch[0] == tau

@@ -7,7 +7,9 @@ scipy's solve_ivp restarted on every hold interval (the sampled-data simulation)
 """
 
 import dataclasses
+import inspect
 import warnings
+from collections import Counter
 
 import control
 import matplotlib.pyplot as plt
@@ -16,6 +18,7 @@ import pytest
 from scipy.integrate import quad, solve_ivp
 
 import pdlib
+from pdlib import _validate
 from pdlib import tracking as tr
 from pdlib.figures.tracking import feedforward_figure, tracking_zoom_figure
 
@@ -506,6 +509,52 @@ def test_track_warns_when_the_integrator_is_unstable():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         tr.track(keyed(), 1.0, 1e6, 2e3, 0.01, 0.05, method="exact")
+
+
+def test_track_validates_each_argument_once(monkeypatch):
+    """One call of track checks each of its arguments once, however deep the call goes.
+
+    Every public helper of pdlib._validate is wrapped to record the argument it checks: its
+    ``name`` argument, or m, k, b for ``particle``, dt for ``time_step``, steps for
+    ``step_count``. A helper called by another helper is part of that one check and is not
+    recorded again. The helpers without an argument name (``broadcast``, which checks that
+    arguments fit together, ``unwrap`` and ``describe``, which shape results and messages)
+    record nothing. ``reference`` has no helper: it is checked by its type (isinstance), so it
+    must not appear in the record; ``method`` is checked by pdlib.steps.check_method, which
+    uses ``one_of``.
+    """
+    ref = keyed()  # built before recording: the constructor checks times and values
+    record = Counter()
+    depth = [0]
+    implied = {"particle": ("m", "k", "b"), "time_step": ("dt",), "step_count": ("steps",)}
+
+    def recording(helper, fn):
+        signature = inspect.signature(fn)
+
+        def wrapper(*args, **kwargs):
+            if depth[0] == 0:
+                bound = signature.bind(*args, **kwargs).arguments
+                record.update(implied.get(helper, (bound["name"],) if "name" in bound else ()))
+            depth[0] += 1
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                depth[0] -= 1
+        return wrapper
+
+    helpers = [name for name, fn in inspect.getmembers(_validate, inspect.isfunction)
+               if not name.startswith("_") and fn.__module__ == _validate.__name__]
+    for name in ("real_array", "positive", "nonnegative", "time_step", "step_count", "one_of",
+                 "scalar", "particle"):
+        assert name in helpers
+    for name in helpers:
+        monkeypatch.setattr(_validate, name, recording(name, getattr(_validate, name)))
+
+    run = tr.track(ref, m=1.5, k=300.0, b=20.0, dt=0.01, sample_dt=0.05, feedforward="velocity",
+                   method="exact", sample_at="start", x0=0.1, v0=-0.2)
+    arguments = [p for p in inspect.signature(tr.track).parameters if p != "reference"]
+    assert record == Counter(arguments), record
+    assert run.x.shape == (301,) and run.x[0] == 0.1 and run.v[0] == -0.2
 
 
 # --------------------------------------------------------------------------------------------

@@ -4,9 +4,12 @@
   ``sympy.physics.mechanics`` and lambdified (:func:`equations`, :class:`TwoLinkArm`);
 - :mod:`pdlib.arm.control`: independent joint PD, PD with gravity compensation and computed
   torque, and the reference motions they track;
-- :mod:`pdlib.arm.simulation`: fixed-step simulation under a torque law (:func:`simulate`).
+- :mod:`pdlib.arm.simulation`: fixed-step simulation under a torque law (:func:`simulate`);
+- :mod:`pdlib.arm.pendulum`: the single pendulum and its computed-torque law (the exercise's
+  reference), kept in its own namespace: ``pdlib.arm.computed_torque`` is the two-link arm's.
 """
 
+from . import pendulum
 from .control import (
     Controller,
     as_reference,
@@ -35,6 +38,7 @@ __all__ = [
     "independent_pd",
     "joint_gains",
     "no_torque",
+    "pendulum",
     "simulate",
     "tracking_error",
 ]

@@ -25,7 +25,7 @@ import numpy as np
 
 from .. import _validate
 from ..model import critical_damping
-from .dynamics import TwoLinkArm, _joints, _matvec
+from .dynamics import TwoLinkArm, joints
 
 #: ``tau = controller(t, q, qd)``
 Controller = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
@@ -68,7 +68,7 @@ def as_reference(reference) -> Callable:
             "reference must be a ReferenceMotion or a spline of the joint angles (CubicSpline, "
             "PPoly), or a constant pose of shape (2,); got a plain callable"
         )
-    pose = _joints("reference", reference)
+    pose = joints("reference", reference)
     _check_dims(pose.shape)
     zero = np.zeros(2)
     return lambda t: (np.broadcast_to(pose, np.shape(t) + (2,)),
@@ -147,7 +147,7 @@ def joint_gains(arm, q, omega, zeta=1.0):
     [[20.0, 4.0], [20.0, 4.0]]
     """
     model = _model(arm, "arm")
-    q = _joints("q", q)
+    q = joints("q", q)
     if q.shape != (2,):
         raise ValueError(f"q must be one pose of shape (2,), got shape {q.shape}")
     omega = _validate.positive("omega", omega)
@@ -156,7 +156,7 @@ def joint_gains(arm, q, omega, zeta=1.0):
         if value.shape not in ((), (2,)):
             raise ValueError(f"{name} must be a scalar or one value per joint (shape (2,)), "
                              f"got shape {value.shape}")
-    inertia = np.diagonal(model._mass(q)).copy()
+    inertia = np.diagonal(model.mass_matrix_unchecked(q)).copy()
     kp = inertia * omega**2
     return kp, zeta * critical_damping(inertia, kp)
 
@@ -210,7 +210,7 @@ def gravity_compensated_pd(model, reference, kp, kd) -> Controller:
     pd = independent_pd(reference, kp, kd)
 
     def controller(t, q, qd):
-        return pd(t, q, qd) + model._gravity(q)
+        return pd(t, q, qd) + model.gravity_torque_unchecked(q)
 
     return controller
 
@@ -249,7 +249,7 @@ def computed_torque(model, reference, kp, kd) -> Controller:
     def controller(t, q, qd):
         q_d, qd_d, qdd_d = ref(t)
         accel = qdd_d + kp * (q_d - q) + kd * (qd_d - qd)
-        return _matvec(model._mass(q), accel) + model._bias(q, qd)
+        return model.inverse_dynamics_unchecked(q, qd, accel)
 
     return controller
 
@@ -283,7 +283,7 @@ def tracking_error(reference, t, q):
     """
     ref = as_reference(reference)
     t = _validate.real_array("t", t)
-    q = _joints("q", q)
+    q = joints("q", q)
     if t.ndim != 1 or q.shape[0] != t.shape[0]:
         raise ValueError(f"q must have one row per time in t (time first); got t of shape "
                          f"{t.shape} and q of shape {q.shape}")

@@ -182,21 +182,24 @@ def _stack(entries, shape, last):
     return out.reshape(shape + last)
 
 
-def _joints(name, value):
-    """A real array whose last axis holds one value per joint."""
+def joints(name, value):
+    """Validate a joint vector: a finite real array whose last axis holds one value per joint.
+
+    Examples
+    --------
+    >>> joints("q", [0.1, 0.2]).shape
+    (2,)
+    >>> joints("q", [0.1, 0.2, 0.3])
+    Traceback (most recent call last):
+    ...
+    ValueError: q must have a last axis of length 2 (one value per joint), got shape (3,)
+    """
     arr = _validate.real_array(name, value)
     if arr.ndim == 0 or arr.shape[-1] != 2:
         raise ValueError(
             f"{name} must have a last axis of length 2 (one value per joint), got shape {arr.shape}"
         )
     return arr
-
-
-def _scalar_param(name, value, check):
-    arr = check(name, value)
-    if arr.ndim:
-        raise ValueError(f"{name} must be a scalar, got an array of shape {arr.shape}")
-    return float(arr)
 
 
 @dataclass(frozen=True)
@@ -237,12 +240,11 @@ class TwoLinkArm:
 
     def __post_init__(self):
         for name in ("m1", "m2", "l1", "l2"):
-            object.__setattr__(self, name, _scalar_param(name, getattr(self, name), _validate.positive))
-        object.__setattr__(self, "g", _scalar_param("g", self.g, _validate.nonnegative))
-        if self.links not in LINKS:
-            raise ValueError(f"links must be one of {', '.join(LINKS)}; got {self.links!r}")
+            value = _validate.positive(name, getattr(self, name))
+            object.__setattr__(self, name, _validate.scalar(name, value))
+        object.__setattr__(self, "g", _validate.scalar("g", _validate.nonnegative("g", self.g)))
+        _validate.one_of("links", self.links, LINKS)
 
-    # ---- parameters -------------------------------------------------------------------------
     @property
     def parameters(self) -> dict:
         """The values of :data:`PARAMETERS` for this arm (mass centres and inertias included)."""
@@ -257,8 +259,8 @@ class TwoLinkArm:
     def _p(self):
         return tuple(self.parameters[p] for p in PARAMETERS)
 
-    # ---- unvalidated kernels (arrays of shape (..., 2)) ---------------------------------------
-    def _mass(self, q):
+    def mass_matrix_unchecked(self, q):
+        """:meth:`mass_matrix` of a joint array; arguments are trusted: validated by the caller."""
         shape = q.shape[:-1]
         return _stack(_numeric().mass(q[..., 0], q[..., 1], 0.0, 0.0, *self._p), shape, (2, 2))
 
@@ -267,7 +269,8 @@ class TwoLinkArm:
         return _stack(_numeric().coriolis(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self._p),
                       shape, (2, 2))
 
-    def _gravity(self, q):
+    def gravity_torque_unchecked(self, q):
+        """:meth:`gravity_torque` of a joint array; arguments are trusted: validated by the caller."""
         shape = q.shape[:-1]
         return _stack(_numeric().gravity(q[..., 0], q[..., 1], 0.0, 0.0, *self._p), shape, (2,))
 
@@ -276,8 +279,15 @@ class TwoLinkArm:
         return _stack(_numeric().bias(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self._p),
                       shape, (2,))
 
-    def _accel(self, q, qd, tau):
-        return _solve2(self._mass(q), tau - self._bias(q, qd))
+    def forward_dynamics_unchecked(self, q, qd, tau):
+        """:meth:`forward_dynamics` of joint arrays; arguments are trusted: validated by the caller."""
+        mass = self.mass_matrix_unchecked(q)
+        rhs = tau - self._bias(q, qd)
+        return np.linalg.solve(mass, rhs[..., None])[..., 0]
+
+    def inverse_dynamics_unchecked(self, q, qd, qdd):
+        """:meth:`inverse_dynamics` of joint arrays; arguments are trusted: validated by the caller."""
+        return _matvec(self.mass_matrix_unchecked(q), qdd) + self._bias(q, qd)
 
     def _energy(self, q, qd):
         n = _numeric()
@@ -285,7 +295,6 @@ class TwoLinkArm:
         args = (q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self._p)
         return _stack(n.kinetic(*args), shape, ()) + _stack(n.potential(*args), shape, ())
 
-    # ---- public, validated --------------------------------------------------------------------
     def mass_matrix(self, q):
         """Mass matrix :math:`M(q)` (kg m^2), shape ``(..., 2, 2)``: symmetric positive definite.
 
@@ -295,7 +304,7 @@ class TwoLinkArm:
         >>> M.tolist()  # [[m1 l1^2 + m2 (2 l1)^2, m2 l2 (l2 + l1)], [., m2 l2^2]] when straight
         [[5.0, 2.0], [2.0, 1.0]]
         """
-        return self._mass(_joints("q", q))
+        return self.mass_matrix_unchecked(joints("q", q))
 
     def coriolis_matrix(self, q, qd):
         """Coriolis and centrifugal matrix :math:`C(q, \\dot q)` (Christoffel symbols), ``(..., 2, 2)``.
@@ -308,7 +317,7 @@ class TwoLinkArm:
         >>> bool(np.all(C == 0))
         True
         """
-        return self._coriolis(_joints("q", q), _joints("qd", qd))
+        return self._coriolis(joints("q", q), joints("qd", qd))
 
     def gravity_torque(self, q):
         """Gravity term :math:`G(q)` (N m): the torques that hold the arm still at ``q``, ``(..., 2)``.
@@ -318,7 +327,7 @@ class TwoLinkArm:
         >>> TwoLinkArm().gravity_torque([-np.pi / 2, 0.0]).round(12).tolist()  # hanging down
         [0.0, 0.0]
         """
-        return self._gravity(_joints("q", q))
+        return self.gravity_torque_unchecked(joints("q", q))
 
     def bias(self, q, qd):
         """:math:`C(q,\\dot q)\\dot q + G(q)` (N m), shape ``(..., 2)``.
@@ -329,7 +338,7 @@ class TwoLinkArm:
         >>> bool(np.allclose(arm.bias([0.1, 0.2], [0.0, 0.0]), arm.gravity_torque([0.1, 0.2])))
         True
         """
-        q, qd = _joints("q", q), _joints("qd", qd)
+        q, qd = joints("q", q), joints("qd", qd)
         return self._bias(q, qd)
 
     def forward_dynamics(self, q, qd, tau):
@@ -342,8 +351,8 @@ class TwoLinkArm:
         >>> arm.forward_dynamics(q, [0.0, 0.0], arm.gravity_torque(q)).round(12).tolist()
         [0.0, 0.0]
         """
-        q, qd, tau = _joints("q", q), _joints("qd", qd), _joints("tau", tau)
-        return self._accel(q, qd, tau)
+        q, qd, tau = joints("q", q), joints("qd", qd), joints("tau", tau)
+        return self.forward_dynamics_unchecked(q, qd, tau)
 
     def inverse_dynamics(self, q, qd, qdd):
         """Joint torques :math:`\\tau = M\\ddot q + C\\dot q + G` (N m) that produce ``qdd``.
@@ -355,8 +364,8 @@ class TwoLinkArm:
         >>> arm.forward_dynamics([0.4, 0.7], [1.0, -2.0], tau).round(12).tolist()
         [3.0, 0.5]
         """
-        q, qd, qdd = _joints("q", q), _joints("qd", qd), _joints("qdd", qdd)
-        return _matvec(self._mass(q), qdd) + self._bias(q, qd)
+        q, qd, qdd = joints("q", q), joints("qd", qd), joints("qdd", qdd)
+        return self.inverse_dynamics_unchecked(q, qd, qdd)
 
     def kinetic_energy(self, q, qd):
         """Kinetic energy :math:`\\tfrac12 \\dot q^T M(q) \\dot q` (J), shape ``(...)``.
@@ -366,7 +375,7 @@ class TwoLinkArm:
         >>> float(TwoLinkArm().kinetic_energy([0.0, 0.0], [0.0, 0.0]))
         0.0
         """
-        q, qd = _joints("q", q), _joints("qd", qd)
+        q, qd = joints("q", q), joints("qd", qd)
         shape = np.broadcast_shapes(q.shape, qd.shape)[:-1]
         return _stack(_numeric().kinetic(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self._p),
                       shape, ())
@@ -379,7 +388,7 @@ class TwoLinkArm:
         >>> float(TwoLinkArm().potential_energy([0.0, 0.0]))  # horizontal arm: at shoulder height
         0.0
         """
-        q = _joints("q", q)
+        q = joints("q", q)
         return _stack(_numeric().potential(q[..., 0], q[..., 1], 0.0, 0.0, *self._p), q.shape[:-1], ())
 
     def energy(self, q, qd):
@@ -391,7 +400,7 @@ class TwoLinkArm:
         >>> float(arm.energy([0.0, 0.0], [0.0, 0.0]))
         0.0
         """
-        return self._energy(_joints("q", q), _joints("qd", qd))
+        return self._energy(joints("q", q), joints("qd", qd))
 
     def joint_positions(self, q):
         """Shoulder, elbow and hand positions (m), shape ``(..., 3, 2)``, for drawing the arm.
@@ -401,7 +410,7 @@ class TwoLinkArm:
         >>> TwoLinkArm(l1=0.3, l2=0.35).joint_positions([0.0, 0.0]).round(12).tolist()
         [[0.0, 0.0], [0.3, 0.0], [0.65, 0.0]]
         """
-        return self._joint_positions(_joints("q", q))
+        return self._joint_positions(joints("q", q))
 
     def _joint_positions(self, q):
         shape = q.shape[:-1]
@@ -414,10 +423,3 @@ def _matvec(mat, vec):
     """Stacked ``mat @ vec`` for (..., 2, 2) and (..., 2)."""
     return np.einsum("...ij,...j->...i", mat, vec)
 
-
-def _solve2(mat, rhs):
-    """Solve stacked 2x2 systems by Cramer's rule (the mass matrix is positive definite)."""
-    a, b, c, d = mat[..., 0, 0], mat[..., 0, 1], mat[..., 1, 0], mat[..., 1, 1]
-    det = a * d - b * c
-    r0, r1 = rhs[..., 0], rhs[..., 1]
-    return np.stack([(d * r0 - b * r1) / det, (a * r1 - c * r0) / det], -1)

@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import _validate
-from .dynamics import TwoLinkArm, _joints
+from .dynamics import TwoLinkArm, joints
 
 #: Integrators of :func:`simulate`.
 ARM_METHODS = ("rk4", "semi_implicit_euler")
@@ -85,9 +85,8 @@ def simulate(arm, controller, q0, qd0, dt, steps, method="rk4") -> ArmTrajectory
         raise ValueError(f"arm must be a TwoLinkArm, got {type(arm).__name__}")
     if not callable(controller):
         raise ValueError(f"controller must be callable as controller(t, q, qd), got {controller!r}")
-    if not isinstance(method, str) or method not in ARM_METHODS:
-        raise ValueError(f"method must be one of {', '.join(ARM_METHODS)}; got {method!r}")
-    q0, qd0 = _joints("q0", q0), _joints("qd0", qd0)
+    _validate.one_of("method", method, ARM_METHODS)
+    q0, qd0 = joints("q0", q0), joints("qd0", qd0)
     dt, steps = _validate.time_step(dt), _validate.step_count(steps)
     q0, qd0 = _validate.broadcast(q0=q0, qd0=qd0)
     h = dt
@@ -102,7 +101,7 @@ def simulate(arm, controller, q0, qd0, dt, steps, method="rk4") -> ArmTrajectory
     qd = np.empty_like(q)
     tau = np.empty_like(q)
     q[0], qd[0], tau[0] = q0, qd0, tau0
-    accel = arm._accel
+    accel = arm.forward_dynamics_unchecked
     with np.errstate(over="ignore", invalid="ignore"):
         if method == "rk4":
             def f(tn, qn, qdn):

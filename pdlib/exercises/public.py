@@ -12,7 +12,7 @@ from pathlib import Path
 
 import yaml
 
-from .student import write_student_versions
+from .student import BEGIN, END, write_student_versions
 
 #: Top-level entries that are not part of the book's sources.
 NOT_BOOK = {".git", ".venv", "_build", ".jupyter_cache", ".pytest_cache", ".hypothesis", "pdlib",
@@ -49,8 +49,6 @@ def solution_text(exercises_dir) -> list[str]:
     occur in the chapters (``import numpy as np``) and reveal nothing.
     """
     import nbformat
-
-    from .student import BEGIN, END
 
     secret = []
     for path in sorted(Path(exercises_dir).glob("*.ipynb")):

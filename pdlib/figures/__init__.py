@@ -1,9 +1,10 @@
 """One function per figure of the paper (and of the course), so a chapter cell that draws it is
 one line and the tests can call the same function. Each topic has its own module; the functions
-are re-exported here.
+are re-exported here. All of them draw in the course's style, :data:`STYLE_SHEET`.
 """
 
-from ._style import COLORS, new_figure
+from . import misconceptions
+from ._style import COLORS, STYLE_SHEET, new_figure, style
 from .bvp import (
     arrival_figure,
     end_velocity_figure,
@@ -33,15 +34,11 @@ from .tracking import feedforward_figure, tracking_zoom_figure
 
 __all__ = [
     "COLORS",
+    "STYLE_SHEET",
     "new_figure",
+    "style",
     "regimes_figure",
-    "target_offset_figure",
-    "log_distance_figure",
-    "settling_gains_map",
-    "settling_states_map",
-    "stiff_spring_figure",
-    "desired_velocity_figure",
-    "ramp_target_figure",
+    *misconceptions.__all__,
     "stability_regions_figure",
     "boundary_runs_figure",
     "effective_damping_figure",

@@ -7,7 +7,7 @@ import numpy as np
 from ..arm.control import as_reference, tracking_error
 from ..arm.dynamics import TwoLinkArm
 from ..arm.simulation import ArmTrajectory
-from ._style import COLORS, new_figure
+from ._style import COLORS, label_axes, new_figure, styled
 
 #: Line colours of runs whose label is not in :data:`CONTROLLER_COLORS`, in order.
 RUN_COLORS = (COLORS["underdamped"], COLORS["overdamped"], COLORS["critical"], COLORS["accent"])
@@ -50,6 +50,7 @@ def run_colors(labels):
             for label in labels]
 
 
+@styled
 def tracking_error_figure(runs, reference, predicted=None, predicted_label="1D critically damped"):
     """Tracking error :math:`q_d - q` of each joint over time, one line per controller.
 
@@ -95,10 +96,9 @@ def tracking_error_figure(runs, reference, predicted=None, predicted_label="1D c
                     label=predicted_label)
     for j, ax in enumerate(axes):
         ax.axhline(0.0, color=COLORS["muted"], lw=0.8)
-        ax.set_ylabel(f"{JOINTS[j]} error (deg)")
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8, loc="upper right")
-    axes[-1].set_xlabel("time t (s)")
+        label_axes(ax, y=f"{JOINTS[j]} error (deg)")
+    axes[0].legend(loc="upper right")
+    label_axes(axes[-1], x="time")
     return fig
 
 
@@ -113,11 +113,10 @@ def _frame_axes(ax, lo, hi):
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
     ax.plot([0.0], [0.0], "s", color=COLORS["muted"], ms=6, zorder=6)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.grid(alpha=0.25)
+    label_axes(ax, x="x (m)", y="y (m)")
 
 
+@styled
 def arm_poses_figure(arm, runs, reference, times):
     """The arm's poses at a few instants, one panel per controller, over the reference poses.
 
@@ -174,13 +173,14 @@ def arm_poses_figure(arm, runs, reference, times):
             _draw_arm(ax, pts, color, alpha=a, lw=3.5)
             _draw_arm(ax, rpts, COLORS["reference"], ls="--", lw=1.4).set_zorder(5)
         _frame_axes(ax, lo, hi)
-        ax.set_title(label, fontsize=10, loc="left", color=color)
+        ax.set_title(label, color=color)
     key = [Line2D([], [], color=COLORS["reference"], ls="--", lw=1.4, marker="o", ms=4,
                   label="reference pose at the same instant")]
-    fig.legend(handles=key, loc="outside lower center", fontsize=8, frameon=False)
+    fig.legend(handles=key, loc="outside lower center", frameon=False)
     return fig
 
 
+@styled
 def arm_animation(arm, runs, reference, frames=36, height=3.6, dpi=80):
     """An animation of the runs' arms overlaid on the reference, for the web page.
 
@@ -263,6 +263,7 @@ def arm_animation(arm, runs, reference, frames=36, height=3.6, dpi=80):
     return anim
 
 
+@styled
 def animation_html(anim, alt="An animated figure; its controls are below it.", colors=None):
     """The animation as self-contained HTML: frames embedded, player inline, nothing remote.
 

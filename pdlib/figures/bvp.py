@@ -10,12 +10,13 @@ import numpy as np
 from ..analytic import response
 from ..bvp import (arrival_distance_limit, arrival_gains, arrival_gains_with_velocity,
                    arrival_root_count, end_velocity, reachable_end_velocities)
-from ._style import COLORS, new_figure
+from ._style import COLORS, label_axes, new_figure, styled
 
 _CYCLE = (COLORS["overdamped"], COLORS["underdamped"], COLORS["reference"], COLORS["accent"],
           COLORS["critical"], COLORS["muted"])
 
 
+@styled
 def arrival_figure(x0=1.0, x_d=0.0, T=1.0, eps=0.05, v0s=(-2.0, -1.0, 0.0, 1.0, 2.0), m=1.0,
                    t_end=2.0):
     """Trajectories that all hit the requested (time, distance), one per initial velocity.
@@ -60,14 +61,13 @@ def arrival_figure(x0=1.0, x_d=0.0, T=1.0, eps=0.05, v0s=(-2.0, -1.0, 0.0, 1.0, 
     ax.axvline(T, color="0.5", lw=0.8, ls=":")
     ax.plot([T], [x_d + side * eps], "o", color=COLORS["critical"], ms=7, zorder=5,
             label=f"request: {eps:g} m from $x_d$ at T = {T:g} s")
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("position x (m)")
-    ax.set_title("one stiffness per initial velocity, all on time", fontsize=10, loc="left")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    label_axes(ax, x="time", y="position")
+    ax.set_title("one stiffness per initial velocity, all on time")
+    ax.legend()
     return fig
 
 
+@styled
 def two_solutions_figure(x0=1.0, v0=-1.5, x_d=0.0, T=1.0, eps=0.1, m=1.0, t_end=3.0):
     """The two springs of a two-root request, side by side.
 
@@ -109,13 +109,13 @@ def two_solutions_figure(x0=1.0, v0=-1.5, x_d=0.0, T=1.0, eps=0.1, m=1.0, t_end=
             ax.annotate(f"crosses at {crossing:.2f} s", (crossing, x_d), xytext=(8, 10),
                         textcoords="offset points", fontsize=8)
         branch = "$W_0$: crosses after T" if overshoot else "$W_{-1}$: never crosses"
-        ax.set_title(f"{branch}, k = {k:.3g} N/m", fontsize=10, loc="left")
-        ax.set_xlabel("time t (s)")
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("position x (m)")
+        ax.set_title(f"{branch}, k = {k:.3g} N/m")
+    label_axes(*axes, x="time")
+    label_axes(axes[0], y="position")
     return fig
 
 
+@styled
 def feasible_region_figure(x0=1.0, x_d=0.0, v0s=(-1.0, 0.0, 1.0), T_max=3.0, eps_max=2.5,
                            n=241):
     """Where the arrival request ``(T, eps)`` has none, one or two solutions, per initial velocity.
@@ -162,12 +162,13 @@ def feasible_region_figure(x0=1.0, x_d=0.0, v0s=(-1.0, 0.0, 1.0), T_max=3.0, eps
         ax.axhline(abs(x0 - x_d), color="0.5", lw=0.8, ls=":")
         ax.set_xlim(0.0, T_max)
         ax.set_ylim(0.0, eps_max)
-        ax.set_xlabel("arrival time T (s)")
-        ax.set_title(f"$v_0$ = {v0:g} m/s", fontsize=10, loc="left")
-    axes[0].set_ylabel("distance at T, eps (m)")
+        ax.set_title(f"$v_0$ = {v0:g} m/s")
+        ax.grid(False, which="both")
+    label_axes(*axes, x="arrival time")
+    label_axes(axes[0], y="distance at T, eps (m)")
     handles = [_patch(cmap(i), label) for i, label in
                enumerate(("no solution", "one solution", "two solutions"))]
-    axes[-1].legend(handles=handles, fontsize=8, loc="upper right")
+    axes[-1].legend(handles=handles, loc="upper right")
     return fig
 
 
@@ -177,6 +178,7 @@ def _patch(color, label):
     return Patch(facecolor=color, edgecolor="0.4", label=label)
 
 
+@styled
 def end_velocity_figure(x0=0.0, x_d=1.0, T=1.0, v0s=(-1.0, 0.0, 1.0, 2.0, 3.0),
                         T_range=(0.2, 3.0), v0s_range=(0.0, 1.5)):
     """The end velocity a setpoint-and-stiffness pair can give, and its reachable range.
@@ -208,9 +210,8 @@ def end_velocity_figure(x0=0.0, x_d=1.0, T=1.0, v0s=(-1.0, 0.0, 1.0, 2.0, 3.0),
             left.axhline(rng.high if rng.high_closed else rng.low, color=color, lw=0.8, ls=":")
     left.axhline(0.0, color="0.5", lw=0.8)
     left.set_xscale("log")
-    left.set_xlabel("exponent g = sqrt(k/m) (1/s)")
-    left.set_ylabel("velocity at T, v(T) (m/s)")
-    left.set_title(f"x(T) = x_d held by the setpoint, T = {T:g} s", fontsize=10, loc="left")
+    label_axes(left, x="exponent g = sqrt(k/m) (1/s)", y="velocity at T, v(T) (m/s)")
+    left.set_title(f"x(T) = x_d held by the setpoint, T = {T:g} s")
     Ts = np.linspace(*T_range, 300)
     for i, v0 in enumerate(v0s_range):
         color = _CYCLE[i % len(_CYCLE)]
@@ -222,15 +223,14 @@ def end_velocity_figure(x0=0.0, x_d=1.0, T=1.0, v0s=(-1.0, 0.0, 1.0, 2.0, 3.0),
         right.plot(Ts, 2.0 * (x_d - x0) / Ts - v0, color=color, lw=1.0, ls="--")
     right.axhline(0.0, color="0.5", lw=0.8)
     right.set_ylim(-1.5, 4.0)
-    right.set_xlabel("arrival time T (s)")
-    right.set_ylabel("end velocity v_d (m/s)")
-    right.set_title("reachable end velocities", fontsize=10, loc="left")
-    for ax in (left, right):
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+    label_axes(right, x="arrival time", y="end velocity v_d (m/s)")
+    right.set_title("reachable end velocities")
+    left.legend()
+    right.legend()
     return fig
 
 
+@styled
 def velocity_arrival_figure(x0=0.0, v0=0.0, x_d=1.0, T=1.0, v_ds=(0.25, 0.8, 1.5), m=1.0,
                             t_end=1.6):
     """Trajectories that are exactly at ``x_d`` with velocity ``v_d`` at ``T``, one per ``v_d``.
@@ -261,11 +261,10 @@ def velocity_arrival_figure(x0=0.0, v0=0.0, x_d=1.0, T=1.0, v_ds=(0.25, 0.8, 1.5
     left.plot([T], [x_d], "o", color=COLORS["critical"], ms=7, zorder=5)
     for ax in (left, right):
         ax.axvline(T, color="0.5", lw=0.8, ls=":")
-        ax.set_xlabel("time t (s)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    left.set_ylabel("position x (m)")
-    right.set_ylabel("velocity v (m/s)")
-    left.set_title(f"at $x_d$ = {x_d:g} m at T = {T:g} s", fontsize=10, loc="left")
-    right.set_title("with the velocity asked for", fontsize=10, loc="left")
+        ax.legend()
+    label_axes(left, right, x="time")
+    label_axes(left, y="position")
+    label_axes(right, y="velocity")
+    left.set_title(f"at $x_d$ = {x_d:g} m at T = {T:g} s")
+    right.set_title("with the velocity asked for")
     return fig

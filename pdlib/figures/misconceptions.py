@@ -10,20 +10,15 @@ import warnings
 
 import numpy as np
 
-from ..analytic import response
+from ..analytic import modes, response
 from ..integrators import simulate
-from ..model import critical_damping, steady_state
+from ..model import REGIMES, critical_damping, regime, steady_state
 from ..settling import time_to_within
 from ..stability import stability_limit
-from ._style import COLORS, new_figure
-
-_REGIMES = ("overdamped", "critical", "underdamped")
+from ._style import COLORS, label_axes, new_figure, regime_label, styled
 
 
-def _label(name):
-    return "critically damped" if name == "critical" else name
-
-
+@styled
 def target_offset_figure(m=1.0, k=4.0, d0=1.5, v0=0.0, x_ds=(0.0, 1.0, -1.0), t_end=5.0):
     """A constant target only shifts the motion (section 2.1 of the paper).
 
@@ -67,14 +62,13 @@ def target_offset_figure(m=1.0, k=4.0, d0=1.5, v0=0.0, x_ds=(0.0, 1.0, -1.0), t_
         left.axhline(x_d, color=c, lw=0.8, ls=(0, (2, 4)))
         right.plot(t, x - x_d, color=c, ls=ls, lw=lw, alpha=alpha, label=f"$x_d$ = {x_d:g} m")
     right.axhline(0.0, color="0.5", lw=0.8, ls="--")
-    left.set_title(f"position, released {d0:g} m from each target", fontsize=10, loc="left")
-    right.set_title("distance to the target: one curve", fontsize=10, loc="left")
-    left.set_ylabel("position x (m)")
-    right.set_ylabel("distance to target x - x_d (m)")
-    for ax in (left, right):
-        ax.set_xlabel("time t (s)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+    left.set_title(f"position, released {d0:g} m from each target")
+    right.set_title("distance to the target: one curve")
+    label_axes(left, y="position")
+    label_axes(right, y="distance to target x - x_d (m)")
+    label_axes(left, right, x="time")
+    left.legend()
+    right.legend()
     return fig
 
 
@@ -82,20 +76,21 @@ def _leading_term(t, e0, v0, m, k, b):
     """The part of ``|e(t)|`` that dominates as t grows: a straight line on a log axis.
 
     Overdamped: the slow mode; critically damped: ``|v0 + g e0| t e^{-g t}`` (or ``|e0| e^{-gt}``
-    when that vanishes); underdamped: the envelope ``A e^{-b t / 2m}``.
+    when that vanishes); underdamped: the envelope ``A e^{-b t / 2m}``. The regime is the one
+    :func:`pdlib.model.regime` names, so a damping critical to rounding gets the critical term.
     """
-    sigma = -b / (2.0 * m)
-    d2 = sigma**2 - k / m
-    if d2 > 0:
-        slow, fast = sigma + np.sqrt(d2), sigma - np.sqrt(d2)
+    sigma, d2, slow, fast = modes(m, k, b)
+    kind = regime(m, k, b)
+    if kind == "overdamped":
         return np.abs((v0 - fast * e0) / (slow - fast)) * np.exp(slow * t)
-    if d2 == 0:
+    if kind == "critical":
         c = v0 - sigma * e0
         return np.abs(c) * t * np.exp(sigma * t) if c != 0 else np.abs(e0) * np.exp(sigma * t)
     wd = np.sqrt(-d2)
     return np.hypot(e0, (v0 - sigma * e0) / wd) * np.exp(sigma * t)
 
 
+@styled
 def log_distance_figure(m=1.0, k=4.0, zetas=(2.0, 1.0, 0.2), x0=1.0, v0=0.0, eps=1e-3,
                         t_end=None):
     """The distance to the target on a logarithmic axis, for the three regimes (Misconception I).
@@ -137,30 +132,39 @@ def log_distance_figure(m=1.0, k=4.0, zetas=(2.0, 1.0, 0.2), x0=1.0, v0=0.0, eps
     omega = np.sqrt(k / m)
     fig, (top, bottom) = new_figure(2, 1, figsize=(6.8, 6.4), sharex=True)
     floor = np.inf
-    for name, zeta, b, settle in zip(_REGIMES, zetas, dampings, settles):
+    for name, zeta, b, settle in zip(REGIMES, zetas, dampings, settles):
         x, v = response(t, x0, v0, m, k, b)
         c = COLORS[name]
         lead = _leading_term(t[1:], x0, v0, m, k, b)
         floor = min(floor, lead[-1])
-        top.semilogy(t, np.abs(x), color=c, lw=2, label=f"{_label(name)}, $\\zeta$ = {zeta:g}")
+        top.semilogy(t, np.abs(x), color=c, lw=2,
+                     label=f"{regime_label(name)}, $\\zeta$ = {zeta:g}")
         top.semilogy(t[1:], lead, color=c, lw=1, ls="--")
         top.plot([settle], [eps], "o", color=c, ms=6)
-        bottom.semilogy(t, np.hypot(x, v / omega), color=c, lw=2, label=_label(name))
+        bottom.semilogy(t, np.hypot(x, v / omega), color=c, lw=2, label=regime_label(name))
     top.axhline(eps, color=COLORS["muted"], lw=1, ls=":")
     top.annotate(f"band half-width $\\varepsilon$ = {eps:g} m", (0.0, eps), xytext=(2, -11),
                  textcoords="offset points", ha="left", fontsize=8, color="0.3")
     top.set_ylim(max(1e-4 * eps, 0.1 * floor), 3.0 * np.hypot(x0, v0 / omega))
-    top.set_ylabel("distance to target |x - x_d| (m)")
-    top.set_title("solid: |x - x_d|; dashed: its dominant term; dots: settling time",
-                  fontsize=10, loc="left")
-    bottom.set_ylabel("distance of the state from rest\n$\\sqrt{(x-x_d)^2 + (v/\\omega_0)^2}$ (m)")
-    bottom.set_xlabel("time t (s)")
-    for ax in (top, bottom):
-        ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=8, loc="lower left")
+    top.set_title("solid: |x - x_d|; dashed: its dominant term; dots: settling time")
+    label_axes(top, y="distance to target |x - x_d| (m)")
+    label_axes(bottom, x="time",
+               y="distance of the state from rest\n$\\sqrt{(x-x_d)^2 + (v/\\omega_0)^2}$ (m)")
+    top.legend(loc="lower left")
+    bottom.legend(loc="lower left")
     return fig
 
 
+def _settling_times_map(x, y, times, eps, **mesh):
+    """A new figure with the heat map of the settling times ``times[j, i]`` at ``(x[i], y[j])``."""
+    fig, ax = new_figure(1, 1, figsize=(6.8, 4.4))
+    drawn = ax.pcolormesh(x, y, times, shading="nearest", cmap="viridis", **mesh)
+    fig.colorbar(drawn, ax=ax, label=f"time to stay within {eps:g} m of the target (s)")
+    ax.grid(False, which="both")
+    return fig, ax
+
+
+@styled
 def settling_gains_map(x0=1.0, v0=0.0, m=1.0, eps=0.01, k_range=(1.0, 1000.0),
                        zeta_range=(0.1, 3.0), shape=(161, 117)):
     """Heat map of the settling time over stiffness and damping ratio (Misconception II).
@@ -200,20 +204,18 @@ def settling_gains_map(x0=1.0, v0=0.0, m=1.0, eps=0.01, k_range=(1.0, 1000.0),
     zeta = np.linspace(*zeta_range, shape[1])
     b = zeta[:, None] * critical_damping(m, k[None, :])
     times = time_to_within(eps, x0, v0, m, k[None, :], b)
-    fig, ax = new_figure(1, 1, figsize=(6.8, 4.4))
-    mesh = ax.pcolormesh(k, zeta, times, shading="nearest", cmap="viridis",
-                         norm=LogNorm(vmin=times.min(), vmax=times.max()))
-    fig.colorbar(mesh, ax=ax, label=f"time to stay within {eps:g} m of the target (s)")
+    fig, ax = _settling_times_map(k, zeta, times, eps,
+                                  norm=LogNorm(vmin=times.min(), vmax=times.max()))
     ax.axhline(1.0, color="white", lw=1.2, ls="--")
     ax.plot(k, zeta[np.argmin(times, axis=0)], color="white", lw=1.5, ls=":")
     ax.set_xscale("log")
-    ax.set_xlabel("stiffness k (N/m)")
-    ax.set_ylabel("damping ratio $\\zeta$ (1)")
+    label_axes(ax, x="stiffness", y="damping ratio $\\zeta$ (1)")
     ax.set_title(f"start x0 = {x0:g} m, v0 = {v0:g} m/s, m = {m:g} kg; "
-                 "dashed: $\\zeta$ = 1, dotted: fastest $\\zeta$", fontsize=9, loc="left")
+                 "dashed: $\\zeta$ = 1, dotted: fastest $\\zeta$", fontsize=9)
     return fig
 
 
+@styled
 def settling_states_map(m=1.0, k=4.0, zeta=1.0, eps=0.01, x0_range=(-2.0, 2.0),
                         v0_range=(-8.0, 8.0), shape=(201, 201)):
     """Heat map of the settling time over the initial state, for fixed gains (Misconception II).
@@ -251,20 +253,17 @@ def settling_states_map(m=1.0, k=4.0, zeta=1.0, eps=0.01, x0_range=(-2.0, 2.0),
     v0 = np.linspace(*v0_range, shape[1])
     b = zeta * critical_damping(m, k)
     times = time_to_within(eps, x0[None, :], v0[:, None], m, k, b)
-    fig, ax = new_figure(1, 1, figsize=(6.8, 4.4))
-    mesh = ax.pcolormesh(x0, v0, times, shading="nearest", cmap="viridis")
-    fig.colorbar(mesh, ax=ax, label=f"time to stay within {eps:g} m of the target (s)")
+    fig, ax = _settling_times_map(x0, v0, times, eps)
     if zeta == 1.0:
         ax.plot(x0, -np.sqrt(k / m) * x0, color="white", lw=1.2, ls="--")
         ax.set_ylim(*v0_range)
-    ax.set_xlabel("initial position x0 (m)")
-    ax.set_ylabel("initial velocity v0 (m/s)")
+    label_axes(ax, x="initial position x0 (m)", y="initial velocity v0 (m/s)")
     ax.set_title(f"m = {m:g} kg, k = {k:g} N/m, $\\zeta$ = {zeta:g}, target 0"
-                 + ("; dashed: $v_0 = -\\sqrt{k/m}\\,x_0$" if zeta == 1.0 else ""),
-                 fontsize=9, loc="left")
+                 + ("; dashed: $v_0 = -\\sqrt{k/m}\\,x_0$" if zeta == 1.0 else ""), fontsize=9)
     return fig
 
 
+@styled
 def stiff_spring_figure(m=1.0, x0=1.0, ratio=0.01, dt=1.0 / 60.0, arrival_times=(0.5, 0.2, 0.13),
                         method="semi_implicit_euler"):
     """What a stiff spring costs: the integrator's stability limit and the force spike.
@@ -321,25 +320,22 @@ def stiff_spring_figure(m=1.0, x0=1.0, ratio=0.01, dt=1.0 / 60.0, arrival_times=
         left.plot(run.t, run.x, "o", color=c, ms=3, mfc="none")
     left.axhspan(-ratio * abs(x0), ratio * abs(x0), color=COLORS["muted"], alpha=0.25, lw=0)
     left.set_ylim(-1.5 * abs(x0), 1.5 * abs(x0))
-    left.set_xlabel("time t (s)")
-    left.set_ylabel("position x (m)")
+    label_axes(left, x="time", y="position")
     left.set_title(f"lines: exact; circles: {method.replace('_', ' ')}, h = {dt:.4g} s",
-                   fontsize=9, loc="left")
-    left.legend(fontsize=8)
-    left.grid(alpha=0.3)
+                   fontsize=9)
+    left.legend()
     arrivals = np.geomspace(0.02, 2.0, 200)
     right.loglog(arrivals, m * (g_t / arrivals) ** 2 * abs(x0), color=COLORS["critical"], lw=2)
     right.axvspan(arrivals[0], t_min, color=COLORS["underdamped"], alpha=0.2, lw=0)
     right.axvline(t_min, color=COLORS["underdamped"], lw=1.2, ls="--")
     right.annotate(f"unstable for\nh = {dt:.4g} s", (t_min, right.get_ylim()[0]), xytext=(-6, 8),
                    textcoords="offset points", ha="right", fontsize=8, color=COLORS["underdamped"])
-    right.set_xlabel("requested arrival time T (s)")
-    right.set_ylabel("initial spring force k |x0| (N)")
-    right.set_title("force grows as 1/T$^2$", fontsize=9, loc="left")
-    right.grid(alpha=0.3, which="both")
+    label_axes(right, x="requested arrival time T (s)", y="initial spring force k |x0| (N)")
+    right.set_title("force grows as 1/T$^2$", fontsize=9)
     return fig
 
 
+@styled
 def desired_velocity_figure(m=1.0, k=1.0, x0=1.0, v0=0.0, x_d=0.0, v_ds=(0.0, -1.0), t_end=10.0):
     """The paper's Figure 2: a desired-velocity term offsets the resting position.
 
@@ -387,12 +383,9 @@ def desired_velocity_figure(m=1.0, k=1.0, x0=1.0, v0=0.0, x_d=0.0, v_ds=(0.0, -1
     ax.annotate(f"steady-state error\n(b/k) $v_d$ = {rest - x_d:g} m", (t_arrow, 0.5 * (x_d + rest)),
                 xytext=(-8, 0), textcoords="offset points", ha="right", va="center", fontsize=8,
                 color=COLORS["underdamped"])
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("position x (m)")
-    ax.set_title(f"critically damped, m = {m:g} kg, k = {k:g} N/m, b = {b:g} N s/m",
-                 fontsize=9, loc="left")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    label_axes(ax, x="time", y="position")
+    ax.set_title(f"critically damped, m = {m:g} kg, k = {k:g} N/m, b = {b:g} N s/m", fontsize=9)
+    ax.legend()
     return fig
 
 
@@ -406,6 +399,7 @@ def _ramp_response(t, x0, v0, m, k, b, speed, v_d):
     return speed * t + e, speed + de
 
 
+@styled
 def ramp_target_figure(m=1.0, k=4.0, x0=0.0, v0=0.0, speed=1.0, t_end=6.0):
     """The velocity term as feedforward: tracking the moving target :math:`x_d(t) = s\\,t`.
 
@@ -448,14 +442,13 @@ def ramp_target_figure(m=1.0, k=4.0, x0=0.0, v0=0.0, speed=1.0, t_end=6.0):
     right.annotate(f"lag (b/k) s = {b * speed / k:g} m", (t_end, -b * speed / k), xytext=(-4, 5),
                    textcoords="offset points", ha="right", fontsize=8)
     right.axhline(0.0, color="0.5", lw=0.8, ls="--")
-    left.set_ylabel("position x (m)")
-    right.set_ylabel("tracking error x - x_d(t) (m)")
-    left.set_title(f"critically damped, m = {m:g} kg, k = {k:g} N/m", fontsize=9, loc="left")
-    right.set_title("the velocity term removes the lag", fontsize=9, loc="left")
-    for ax in (left, right):
-        ax.set_xlabel("time t (s)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+    label_axes(left, y="position")
+    label_axes(right, y="tracking error x - x_d(t) (m)")
+    label_axes(left, right, x="time")
+    left.set_title(f"critically damped, m = {m:g} kg, k = {k:g} N/m", fontsize=9)
+    right.set_title("the velocity term removes the lag", fontsize=9)
+    left.legend()
+    right.legend()
     return fig
 
 

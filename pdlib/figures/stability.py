@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-from ..integrators import METHODS, simulate
+from ..integrators import simulate
 from ..stability import (
     effective_damping,
     is_stable,
@@ -13,7 +15,8 @@ from ..stability import (
     stable_pd_max_stiffness,
     stable_region,
 )
-from ._style import COLORS, new_figure
+from ..steps import METHODS
+from ._style import COLORS, label_axes, new_figure, styled
 
 #: One colour per method (Okabe-Ito, colour-blind safe), used by every figure here.
 METHOD_COLORS = {
@@ -37,6 +40,7 @@ _STABLE_FILL = "#B9D7EA"  # light blue: the stable part of a stability map
 _RUN_CAP = 1e12  # |x| (m) above which a run is drawn as gone
 
 
+@styled
 def stability_regions_figure(methods=METHODS, u_max: float = 4.0, zeta_max: float = 2.0,
                              n_u: int = 321, n_zeta: int = 161):
     """Stability region of each method in the (h*omega, damping ratio) plane.
@@ -79,29 +83,26 @@ def stability_regions_figure(methods=METHODS, u_max: float = 4.0, zeta_max: floa
         if np.isfinite(limit).any():
             ax.plot(np.minimum(limit, u_max), z_line, color="black", ls="--", lw=1.5,
                     label="closed form")
-        ax.set_title(METHOD_LABELS[method] + (" (stable everywhere)" if stable.all() else ""),
-                     fontsize=10, loc="left")
+        ax.set_title(METHOD_LABELS[method] + (" (stable everywhere)" if stable.all() else ""))
         ax.set_xlim(0.0, u_max)
         ax.set_ylim(0.0, zeta_max)
-        ax.grid(alpha=0.3)
     over = axes[len(methods)]
     for method in methods:
         limit = np.asarray(stability_limit(method, z_line))
         if np.isfinite(limit).any():
             over.plot(np.minimum(limit, u_max), z_line, color=METHOD_COLORS[method], lw=2,
                       label=METHOD_LABELS[method])
-    over.set_title("stability limits (stable to the left)", fontsize=10, loc="left")
-    over.legend(fontsize=8, loc="upper right", framealpha=0.9)
-    over.grid(alpha=0.3)
+    over.set_title("stability limits (stable to the left)")
+    over.legend(loc="upper right")
     for ax in axes[len(methods) + 1:]:
         ax.set_visible(False)
+    label_axes(*axes[: len(methods) + 1], x="step", y="damping ratio ζ (dimensionless)")
     for ax in axes[: len(methods) + 1]:
-        ax.set_xlabel("step h·ω (rad)")
-        ax.set_ylabel("damping ratio ζ (dimensionless)")
         ax.label_outer()
     return fig
 
 
+@styled
 def boundary_runs_figure(zeta: float = 0.3, margin: float = 0.03, steps: int = 3000,
                          methods=None, m: float = 1.0, omega: float = 2.0 * np.pi):
     """Simulations just inside and just outside each method's stability limit.
@@ -119,8 +120,6 @@ def boundary_runs_figure(zeta: float = 0.3, margin: float = 0.03, steps: int = 3
         One panel per method; ``lines[0]`` is the run inside, ``lines[1]`` the run outside, both
         plotted against the step number (``|x|``, NaN once above 1e12 m).
     """
-    import warnings
-
     if methods is None:
         methods = [mt for mt in METHODS if 0 < stability_limit(mt, zeta) < np.inf]
     k = m * omega**2
@@ -144,16 +143,15 @@ def boundary_runs_figure(zeta: float = 0.3, margin: float = 0.03, steps: int = 3
                 end = min(steps, int(1.25 * np.argmax(gone)) + 1)
         ax.set_xlim(0, end)
         ax.set_ylim(1e-8, _RUN_CAP)
-        ax.set_title(METHOD_LABELS[method], fontsize=10, loc="left")
-        ax.set_xlabel("step n (steps)")
-        ax.legend(fontsize=7, loc="lower left", framealpha=0.9)
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("|position x| (m)")
-    fig.suptitle(f"damping ratio {zeta:g}, natural frequency {omega / (2 * np.pi):.3g} Hz",
-                 fontsize=10)
+        ax.set_title(METHOD_LABELS[method])
+        ax.legend(fontsize=7, loc="lower left")
+    label_axes(*axes, x="step n (steps)")
+    label_axes(axes[0], y="|position x| (m)")
+    fig.suptitle(f"damping ratio {zeta:g}, natural frequency {omega / (2 * np.pi):.3g} Hz")
     return fig
 
 
+@styled
 def effective_damping_figure(zetas=(0.0, 0.5), u_max: float = 3.0, methods=METHODS, n: int = 600):
     """The damping ratio and natural frequency each method actually simulates.
 
@@ -179,20 +177,18 @@ def effective_damping_figure(zetas=(0.0, 0.5), u_max: float = 3.0, methods=METHO
                          ls="-" if method != "exact" else ":", label=METHOD_LABELS[method])
             row[0].plot(u, ez, **style)
             row[1].plot(u, er, **style)
-        row[0].set_ylabel("effective ζ (dimensionless)")
-        row[1].set_ylabel("effective ω / true ω (dimensionless)")
-        row[0].set_title(f"true damping ratio {zeta:g}", fontsize=10, loc="left")
+        label_axes(row[0], y="effective ζ (dimensionless)")
+        label_axes(row[1], y="effective ω / true ω (dimensionless)")
+        row[0].set_title(f"true damping ratio {zeta:g}")
         row[0].set_ylim(-0.5 if zeta < 0.5 else zeta - 1.0, zeta + 1.0)
         row[1].set_ylim(0.0, 2.0)
-        for ax in row:
-            ax.grid(alpha=0.3)
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=len(methods), fontsize=8)
-    for ax in axes[-1]:
-        ax.set_xlabel("step h·ω (rad)")
+    fig.legend(handles, labels, loc="outside lower center", ncols=len(methods))
+    label_axes(*axes[-1], x="step")
     return fig
 
 
+@styled
 def stable_pd_gains_figure(m: float = 1.0, dt: float = 1.0 / 60.0, k_max: float | None = None,
                            b_max: float | None = None, n: int = 301):
     """Where stable PD and semi-implicit Euler are stable in the plane of the two gains.
@@ -231,12 +227,10 @@ def stable_pd_gains_figure(m: float = 1.0, dt: float = 1.0 / 60.0, k_max: float 
                 label="critical damping b = 2√(km)")
         ax.set_xlim(0.0, k_max)
         ax.set_ylim(0.0, b_max)
-        ax.set_title(f"{METHOD_LABELS[method]}, h = {_step_text(dt)} (shaded: stable)",
-                     fontsize=10, loc="left")
-        ax.set_xlabel("stiffness k (N/m)")
-        ax.legend(fontsize=8, loc="upper left", framealpha=0.9)
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("damping b (N·s/m)")
+        ax.set_title(f"{METHOD_LABELS[method]}, h = {_step_text(dt)} (shaded: stable)")
+        ax.legend(loc="upper left")
+    label_axes(*axes, x="stiffness")
+    label_axes(axes[0], y="damping b (N·s/m)")
     return fig
 
 

@@ -7,7 +7,7 @@ import numpy as np
 from .. import _validate
 from ..model import critical_damping
 from ..tracking import FEEDFORWARD, StiffnessSweep, Tracking, frequency_lag, frequency_response
-from ._style import COLORS, new_figure
+from ._style import COLORS, label_axes, new_figure, styled
 
 #: Colour and line style of each feedforward mode.
 MODE_STYLE = {
@@ -17,6 +17,7 @@ MODE_STYLE = {
 }
 
 
+@styled
 def tracking_zoom_figure(run, zoom=None):
     """The paper's Figure 3: a tracked trajectory at display rate and between the samples.
 
@@ -66,9 +67,7 @@ def tracking_zoom_figure(run, zoom=None):
     ax.plot(t[frames], run.x[frames], ".-", color=COLORS["critical"], lw=1, ms=5,
             label=f"particle, one frame per {run.sample_dt:g} s")
     ax.axvspan(*zoom, color=COLORS["muted"], alpha=0.25, lw=0)
-    ax.set_title("at display rate (shaded: the window below)", fontsize=10, loc="left")
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("position x (m)")
+    ax.set_title("at display rate (shaded: the window below)")
 
     ax = axes[1]
     ax.plot(tz, run.x_ref[inside], color=COLORS["reference"], lw=2.5, label="reference spline")
@@ -80,24 +79,23 @@ def tracking_zoom_figure(run, zoom=None):
             color=COLORS["muted"], ms=6, label="samples")
     ax.plot(tz, run.x[inside], color=COLORS["critical"], lw=1.8,
             label=f"particle, every {run.dt:g} s")
-    ax.set_title("between frames: position", fontsize=10, loc="left")
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("position x (m)")
+    ax.set_title("between frames: position")
 
     ax = axes[2]
     ax.plot(tz, run.v_ref[inside], color=COLORS["reference"], lw=2.5, label="reference")
     ax.plot(tz, run.v[inside], color=COLORS["critical"], lw=1.8, label="particle")
-    ax.set_title("between frames: velocity", fontsize=10, loc="left")
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("velocity v (m/s)")
+    ax.set_title("between frames: velocity")
+    label_axes(*axes, x="time")
+    label_axes(*axes[:2], y="position")
+    label_axes(axes[2], y="velocity")
     for ax in axes:
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="best")
+        ax.legend(loc="best")
     for ax in axes[1:]:
         ax.set_xlim(*zoom)
     return fig
 
 
+@styled
 def feedforward_figure(sweep, omega=None):
     """Lag and RMS error against stiffness for each feedforward mode.
 
@@ -145,15 +143,13 @@ def feedforward_figure(sweep, omega=None):
     ax_lag.axhline(1e3 * shift, color=COLORS["muted"], ls=":", lw=1.5,
                    label="shift of the hold alone")
     ax_lag.axhline(0.0, color="0.5", lw=0.8)
-    ax_lag.set_ylabel("lag (ms)")
-    ax_lag.set_title("time shift that best aligns particle and reference", fontsize=10, loc="left")
+    ax_lag.set_title("time shift that best aligns particle and reference")
     ax_err.set_yscale("log")
-    ax_err.set_ylabel("RMS error (m)")
-    ax_err.set_title("root-mean-square tracking error", fontsize=10, loc="left")
-    ax_err.set_xlabel("stiffness k (N/m)")
+    ax_err.set_title("root-mean-square tracking error")
+    label_axes(ax_lag, y="lag (ms)")
+    label_axes(ax_err, x="stiffness", y="RMS error (m)")
     for ax in (ax_lag, ax_err):
         ax.set_xscale("log")
-        ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7, ncol=2, loc="best")
     return fig
 

@@ -17,8 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _validate
-from .model import _scalar
+from .. import _validate
 
 
 def inverse_dynamics(q, qdd, m, l, g):
@@ -61,4 +60,4 @@ def computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g):
     m, l = _validate.positive("m", m), _validate.positive("l", l)
     g = _validate.nonnegative("g", g)
     qdd = qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q)
-    return _scalar(inverse_dynamics(q, qdd, m, l, g))
+    return _validate.unwrap(inverse_dynamics(q, qdd, m, l, g))
