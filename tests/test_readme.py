@@ -55,3 +55,4 @@ def test_the_python_commands_run_as_shown(tmp_path):
         assert out.returncode == 0, (cmd, out.stdout, out.stderr)
     assert len(list(student_dir.glob("*.ipynb"))) == len(list((ROOT / "exercises").glob("*.ipynb")))
     assert (tmp_path / "report.json").exists() and (tmp_path / "report.xml").exists()
+    assert (tmp_path / "report.csv").read_text().startswith("student,")

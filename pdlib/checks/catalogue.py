@@ -15,10 +15,6 @@ from ..arm import pendulum
 from .engine import Case, Exercise, Mistake
 
 
-def _rng(name: str):
-    return np.random.default_rng(sum(map(ord, name)))
-
-
 def _case(**kw):
     return Case(kw)
 
@@ -31,8 +27,7 @@ def _ref_regime(m, k, b):
     return model.regime(m, k, b)
 
 
-def _cases_regime():
-    rng = _rng("damping_regime")
+def _cases_regime(rng):
     out = []
     for m, k in [(1.0, 4.0), (2.5, 10.0), (0.3, 50.0)]:
         bc = 2 * math.sqrt(k * m)
@@ -48,8 +43,7 @@ def _ref_critical_damping(m, k):
     return _critical_b(m, k)
 
 
-def _cases_mk(name, n=15):
-    rng = _rng(name)
+def _cases_mk(rng, n=15):
     out = [_case(m=1.0, k=1.0), _case(m=2.0, k=8.0), _case(m=0.5, k=3.0)]
     out += [_case(m=float(rng.uniform(0.1, 10)), k=float(rng.uniform(0.1, 500))) for _ in range(n)]
     return out
@@ -59,8 +53,7 @@ def _ref_critical_position(t, x0, v0, m, k):
     return np.asarray(analytic.response(t, x0, v0, m, k, _critical_b(m, k))[0], dtype=float)
 
 
-def _cases_critical_position():
-    rng = _rng("critically_damped_position")
+def _cases_critical_position(rng):
     out = [_case(t=np.linspace(0.0, 5.0, 11), x0=1.0, v0=0.0, m=1.0, k=4.0),
            _case(t=np.linspace(0.0, 3.0, 7), x0=0.0, v0=2.0, m=2.0, k=2.0),
            _case(t=np.array([0.5]), x0=-1.5, v0=4.0, m=1.0, k=9.0)]
@@ -76,8 +69,7 @@ def _ref_time_to_within(eps, x0, m, k):
     return float(settling.time_to_within(eps, x0, 0.0, m, k, _critical_b(m, k)))
 
 
-def _cases_time_to_within():
-    rng = _rng("time_to_within")
+def _cases_time_to_within(rng):
     out = [_case(eps=0.01, x0=1.0, m=1.0, k=1.0), _case(eps=0.05, x0=1.0, m=1.0, k=4.0),
            _case(eps=0.001, x0=2.0, m=3.0, k=12.0)]
     for _ in range(10):
@@ -91,8 +83,7 @@ def _ref_steady_state(m, k, b, x_d, v_d):
     return float(model.steady_state(m, k, b, x_d, v_d))
 
 
-def _cases_steady_state():
-    rng = _rng("steady_state")
+def _cases_steady_state(rng):
     out = [_case(m=1.0, k=4.0, b=4.0, x_d=0.0, v_d=-1.0), _case(m=2.0, k=8.0, b=1.0, x_d=0.5, v_d=0.0),
            _case(m=3.0, k=2.0, b=5.0, x_d=-1.0, v_d=2.0)]
     for _ in range(10):
@@ -106,8 +97,7 @@ def _ref_pd_force(x, v, x_d, v_d, k, b):
     return float(model.pd_force(x, v, x_d, v_d, k, b))
 
 
-def _cases_pd_force():
-    rng = _rng("pd_force")
+def _cases_pd_force(rng):
     out = [_case(x=1.0, v=0.0, x_d=0.0, v_d=-1.0, k=4.0, b=2.0),
            _case(x=0.0, v=1.0, x_d=2.0, v_d=0.5, k=10.0, b=3.0)]
     for _ in range(12):
@@ -121,8 +111,7 @@ def _ref_arrival_stiffness(x0, v0, T, eps, m):
     return float(bvp.arrival_gains(x0, v0, 0.0, T, eps, m)[0])
 
 
-def _cases_arrival_stiffness():
-    rng = _rng("arrival_stiffness")
+def _cases_arrival_stiffness(rng):
     out = [_case(x0=1.0, v0=0.0, T=1.0, eps=0.01, m=1.0), _case(x0=2.0, v0=-1.0, T=0.5, eps=0.05, m=2.0),
            _case(x0=1.0, v0=-1.5, T=1.0, eps=0.1, m=1.0), _case(x0=0.5, v0=1.0, T=2.0, eps=0.02, m=0.5)]
     while len(out) < 14:
@@ -144,8 +133,7 @@ def _ref_semi_implicit_step(x, v, dt, m, k, b, x_d):
     return float(xn), float(vn)
 
 
-def _cases_semi_implicit_step():
-    rng = _rng("semi_implicit_euler_step")
+def _cases_semi_implicit_step(rng):
     out = [_case(x=1.0, v=0.0, dt=0.1, m=1.0, k=4.0, b=1.0, x_d=0.0),
            _case(x=0.0, v=1.0, dt=0.05, m=2.0, k=10.0, b=0.5, x_d=1.0)]
     for _ in range(12):
@@ -164,8 +152,7 @@ def _ref_computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g):
     return float(pendulum.computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g))
 
 
-def _cases_computed_torque():
-    rng = _rng("computed_torque")
+def _cases_computed_torque(rng):
     out = [_case(q=0.3, qd=0.0, q_ref=0.5, qd_ref=0.0, qdd_ref=0.0, kp=25.0, kd=10.0, m=1.0, l=1.0, g=9.81),
            _case(q=1.2, qd=-0.5, q_ref=1.0, qd_ref=0.4, qdd_ref=2.0, kp=100.0, kd=20.0, m=2.0, l=0.5, g=9.81)]
     for _ in range(12):
@@ -193,6 +180,7 @@ def _register(ex: Exercise) -> Exercise:
 damping_regime = _register(Exercise(
     "damping_regime", ("m", "k", "b"), _ref_regime, _cases_regime, "str", choices=model.REGIMES,
     notebook="01_spring_mass_exercises",
+    forbidden=("pdlib.model.regime",),
     mistakes=[
         Mistake("no factor 2", lambda m, k, b: _ref_regime(m, k, 2 * b),
                 "you seem to compare b with sqrt(k m). Critical damping is b = 2 sqrt(k m): the "
@@ -213,8 +201,9 @@ damping_regime = _register(Exercise(
 ))
 
 critical_damping = _register(Exercise(
-    "critical_damping", ("m", "k"), _ref_critical_damping, lambda: _cases_mk("critical_damping"), "float",
+    "critical_damping", ("m", "k"), _ref_critical_damping, lambda rng: _cases_mk(rng), "float",
     notebook="01_spring_mass_exercises",
+    forbidden=("pdlib.model.critical_damping", "pdlib.model.critical_damping_unchecked"),
     mistakes=[
         Mistake("no factor 2", lambda m, k: math.sqrt(k * m),
                 "your value is half the critical damping: b_c = 2 sqrt(k m), from the zero of the "
@@ -230,6 +219,9 @@ critical_damping = _register(Exercise(
 critically_damped_position = _register(Exercise(
     "critically_damped_position", ("t", "x0", "v0", "m", "k"), _ref_critical_position,
     _cases_critical_position, "array", notebook="01_spring_mass_exercises",
+    forbidden=("pdlib.analytic.response", "pdlib.analytic.response_unchecked",
+               "pdlib.analytic.flow", "pdlib.integrators.simulate",
+               "pdlib.integrators.simulate_unchecked"),
     mistakes=[
         Mistake("g = k/m", lambda t, x0, v0, m, k: np.exp(-(k / m) * t) * (x0 + (v0 + x0 * k / m) * t),
                 "you used g = k/m. The decay rate of the critically damped particle is g = sqrt(k/m)."),
@@ -248,6 +240,7 @@ critically_damped_position = _register(Exercise(
 time_to_within = _register(Exercise(
     "time_to_within", ("eps", "x0", "m", "k"), _ref_time_to_within, _cases_time_to_within, "float",
     rtol=1e-7, atol=1e-10, notebook="03_end_condition_exercises",
+    forbidden=("pdlib.settling.time_to_within",),
     mistakes=[
         Mistake("W0 branch", lambda eps, x0, m, k: (-1 - _lambert_w(-eps / (math.e * x0), 0)) / math.sqrt(k / m),
                 "you took the principal branch W_0 of the Lambert W function. Its root is not the "
@@ -264,6 +257,7 @@ time_to_within = _register(Exercise(
 steady_state = _register(Exercise(
     "steady_state", ("m", "k", "b", "x_d", "v_d"), _ref_steady_state, _cases_steady_state, "float",
     notebook="05_desired_velocity_exercises",
+    forbidden=("pdlib.model.steady_state",),
     mistakes=[
         Mistake("paper's typo b/m", lambda m, k, b, x_d, v_d: x_d + b * v_d / m,
                 "your answer is x_d + (b/m) v_d: that is the paper's typo; check the units. "
@@ -285,6 +279,7 @@ steady_state = _register(Exercise(
 pd_force = _register(Exercise(
     "pd_force", ("x", "v", "x_d", "v_d", "k", "b"), _ref_pd_force, _cases_pd_force, "float",
     notebook="05_desired_velocity_exercises",
+    forbidden=("pdlib.model.pd_force", "pdlib.model.pd_force_unchecked"),
     mistakes=[
         Mistake("ignores v_d", lambda x, v, x_d, v_d, k, b: k * (x_d - x) - b * v,
                 "your force ignores the desired velocity: the damper acts on the velocity error, "
@@ -302,6 +297,7 @@ pd_force = _register(Exercise(
 arrival_stiffness = _register(Exercise(
     "arrival_stiffness", ("x0", "v0", "T", "eps", "m"), _ref_arrival_stiffness, _cases_arrival_stiffness,
     "float", rtol=1e-7, atol=1e-10, notebook="08_boundary_value_exercises",
+    forbidden=("pdlib.bvp.arrival_gains",),
     mistakes=[
         Mistake("W0 branch", lambda x0, v0, T, eps, m: _arrival_other_branch(x0, v0, T, eps, m),
                 "you took the principal branch W_0: where it gives a positive exponent, that is the "
@@ -330,6 +326,8 @@ def _arrival_other_branch(x0, v0, T, eps, m):
 semi_implicit_euler_step = _register(Exercise(
     "semi_implicit_euler_step", ("x", "v", "dt", "m", "k", "b", "x_d"), _ref_semi_implicit_step,
     _cases_semi_implicit_step, "pair", rtol=1e-12, atol=1e-14, notebook="06_discrete_simulation_exercises",
+    forbidden=("pdlib.steps.semi_implicit_euler_step", "pdlib.steps.update_coefficients",
+               "pdlib.integrators.simulate", "pdlib.integrators.simulate_unchecked"),
     mistakes=[
         Mistake("explicit Euler", lambda x, v, dt, m, k, b, x_d: (
             x + dt * v, v + dt * (-k * (x - x_d) - b * v) / m),
@@ -348,8 +346,10 @@ semi_implicit_euler_step = _register(Exercise(
 ))
 
 max_stable_dt = _register(Exercise(
-    "max_stable_dt", ("m", "k"), _ref_max_stable_dt, lambda: _cases_mk("max_stable_dt"), "float",
+    "max_stable_dt", ("m", "k"), _ref_max_stable_dt, lambda rng: _cases_mk(rng), "float",
     notebook="06_discrete_simulation_exercises",
+    forbidden=("pdlib.stability.stability_limit", "pdlib.stability.max_stiffness",
+               "pdlib.stability.is_stable"),
     mistakes=[
         Mistake("inverted", lambda m, k: 2 * math.sqrt(k / m),
                 "your value has units 1/s: the limit is dt * omega < 2 with omega = sqrt(k/m), "
@@ -368,6 +368,7 @@ max_stable_dt = _register(Exercise(
 computed_torque = _register(Exercise(
     "computed_torque", ("q", "qd", "q_ref", "qd_ref", "qdd_ref", "kp", "kd", "m", "l", "g"),
     _ref_computed_torque, _cases_computed_torque, "float", notebook="09_articulated_exercises",
+    forbidden=("pdlib.arm.pendulum.computed_torque",),
     mistakes=[
         Mistake("no gravity compensation", lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g:
                 m * l * l * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q)),

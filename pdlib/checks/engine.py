@@ -9,16 +9,16 @@ tolerance, names a known :class:`Mistake` when one explains the answer, prints o
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
-import signal
-import threading
-import time
+import zlib
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, NamedTuple
 
 import numpy as np
+
+from .running import Outcome, run_cases
+from .transfer import Refused
 
 #: Seconds a single case may run before it is stopped and reported as too slow.
 CASE_TIMEOUT = 3.0
@@ -26,7 +26,7 @@ CASE_TIMEOUT = 3.0
 #: Environment variable naming the file where outcomes are recorded (JSON lines).
 RESULTS_ENV = "PDLIB_CHECK_RESULTS"
 
-STATUSES = ("passed", "failed", "not attempted", "error")
+STATUSES = ("passed", "failed", "not attempted", "error", "flagged")
 
 
 class CheckFailed(AssertionError):
@@ -38,30 +38,6 @@ class CheckFailed(AssertionError):
 
     def _render_traceback_(self):  # IPython shows this instead of a traceback
         return [str(self)]
-
-
-class _TooSlow(BaseException):
-    """Raised inside the student's function when a case runs past :data:`CASE_TIMEOUT`."""
-
-
-@contextlib.contextmanager
-def _time_limit(seconds: float):
-    """Interrupt the block after ``seconds`` (only possible in the main thread on POSIX)."""
-    usable = hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread()
-    if not usable:
-        yield
-        return
-
-    def alarm(signum, frame):
-        raise _TooSlow()
-
-    previous = signal.signal(signal.SIGALRM, alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 def _record(exercise: str, status: str, message: str) -> None:
@@ -91,6 +67,15 @@ def _number_problem(got) -> str | None:
     return None
 
 
+def _refused(value) -> str:
+    """The type name of a refused value in ``value`` (top level or one level down), or ''."""
+    if isinstance(value, Refused):
+        return value.type_name
+    if isinstance(value, (tuple, list)):
+        return next((v.type_name for v in value if isinstance(v, Refused)), "")
+    return ""
+
+
 @dataclass(frozen=True)
 class Case:
     """One call of the student's function: keyword arguments in the exercise's order."""
@@ -100,6 +85,10 @@ class Case:
     def call(self, func):
         """Call ``func`` positionally (students may rename parameters), on copies of arrays."""
         return func(*(v.copy() if isinstance(v, np.ndarray) else v for v in self.kwargs.values()))
+
+    def args(self) -> list:
+        """The arguments in the exercise's order."""
+        return list(self.kwargs.values())
 
     def __str__(self):
         return ", ".join(f"{k}={_fmt(v)}" for k, v in self.kwargs.items())
@@ -121,16 +110,34 @@ class Exercise:
     name: str
     params: tuple[str, ...]
     reference: Callable
-    cases: Callable[[], list[Case]]
+    make_cases: Callable[[np.random.Generator], list[Case]]
     kind: str  # "float", "array", "str", "pair"
     rtol: float = 1e-9
     atol: float = 1e-12
     choices: tuple[str, ...] = ()
     mistakes: list[Mistake] = field(default_factory=list)
     notebook: str = ""
+    #: Points a correct answer earns in the gradebook.
+    points: int = 1
+    #: Dotted pdlib names a solution may not use: the reference itself and its equivalents.
+    forbidden: tuple[str, ...] = ()
+
+    def cases(self, seed: int | None = None) -> list[Case]:
+        """The cases: fixed ones plus random ones from ``seed``.
+
+        Without a seed the random cases are the same on every run (the in-notebook check);
+        the grader passes a fresh seed for every grading run.
+        """
+        key = sum(map(ord, self.name))
+        rng = np.random.default_rng(key if seed is None else [int(seed), zlib.crc32(self.name.encode())])
+        return self.make_cases(rng)
 
     def _shape_problem(self, got, expected) -> str | None:
         """Describe a wrong type or shape, or return None when the form is right."""
+        refused = _refused(got)
+        if refused:
+            return (f"your function returned an instance of {refused}, which is not plain data: "
+                    f"return Python or numpy numbers, strings, tuples, lists or numpy arrays")
         if self.kind == "str":
             if not isinstance(got, str):
                 return f"expected a string (one of {', '.join(map(repr, self.choices))}), got {type(got).__name__} {_fmt(got)}"
@@ -170,23 +177,17 @@ class Exercise:
         g, e = self._values(got), self._values(expected)
         return bool(np.all(np.abs(g - e) <= self.atol + self.rtol * np.abs(e)))
 
-    def _hint(self, case: Case, got, student, cases) -> str | None:
+    def _hint(self, case: Case, got, answers) -> str | None:
         """The hint of the known mistake that explains the student's answers best.
 
         A mistake must reproduce the wrong answer on the failing case; among those, the one that
         also reproduces the student's answers on the most other cases wins (two mistakes can
-        agree on one case and differ on the next).
+        agree on one case and differ on the next). ``answers`` pairs each case with the value
+        the student's function returned on it.
         """
         candidates = [mk for mk in self.mistakes if self._same(case, mk.func, got)]
         if len(candidates) <= 1:
             return candidates[0].hint if candidates else None
-        answers = []
-        for other in cases:
-            try:
-                with _time_limit(CASE_TIMEOUT):
-                    answers.append((other, other.call(student)))
-            except BaseException:
-                continue
         return max(candidates, key=lambda mk: sum(self._same(c, mk.func, a) for c, a in answers)).hint
 
     def _same(self, case: Case, func, got) -> bool:
@@ -204,61 +205,71 @@ class Exercise:
         return f"to within relative {self.rtol:g}, absolute {self.atol:g}"
 
     def __call__(self, student) -> None:
-        try:
-            passed = self._run(student)
-        except CheckFailed as exc:
-            _record(self.name, exc.status, str(exc))
-            raise
-        if passed is None:
-            message = (f"… {self.name}: not attempted yet. Replace the line "
-                       f"raise NotImplementedError(...) with your solution, then run this cell again.")
-            print(message)
-            _record(self.name, "not attempted", message)
-            return
-        message = f"✔ {self.name}: all {passed} cases passed ({self.tolerance()})."
-        print(message)
-        _record(self.name, "passed", message)
-
-    def _run(self, student) -> int | None:
+        """Check ``student`` on the fixed cases: print the verdict, or raise :class:`CheckFailed`."""
         head = f"✘ {self.name} is not right yet."
         if not callable(student):
-            raise CheckFailed(f"{head}\nThe check needs your function itself: call "
-                              f"pdlib.checks.{self.name}({self.name}), without parentheses after "
-                              f"the name; got {type(student).__name__} {_fmt(student)}.")
+            message = (f"{head}\nThe check needs your function itself: call "
+                       f"pdlib.checks.{self.name}({self.name}), without parentheses after "
+                       f"the name; got {type(student).__name__} {_fmt(student)}.")
+            _record(self.name, "failed", message)
+            raise CheckFailed(message)
         cases = self.cases()
-        for case in cases:
-            expected = case.call(self.reference)
-            start = time.perf_counter()
-            try:
-                with _time_limit(CASE_TIMEOUT):
-                    got = case.call(student)
-            except NotImplementedError:
-                return None
-            except _TooSlow:
-                raise CheckFailed(f"{head}\nFor {self.name}({case}) your function was still running "
-                                  f"after {CASE_TIMEOUT:g} s and was stopped. Look for a loop that "
-                                  f"never ends, or a very small time step.") from None
-            except Exception as exc:
-                raise CheckFailed(f"{head}\nFor {self.name}({case}) your function raised "
-                                  f"{type(exc).__name__}: {exc}", status="error") from None
-            elapsed = time.perf_counter() - start
-            if elapsed > CASE_TIMEOUT:  # no alarm available (e.g. not the main thread)
-                raise CheckFailed(f"{head}\nFor {self.name}({case}) your function took "
-                                  f"{elapsed:.1f} s (the limit is {CASE_TIMEOUT:g} s).")
+        verdict = self.judge(cases, run_cases(student, [c.args() for c in cases], CASE_TIMEOUT))
+        _record(self.name, verdict.status, verdict.message)
+        if verdict.status in ("passed", "not attempted"):
+            print(verdict.message)
+            return
+        raise CheckFailed(verdict.message, status=verdict.status)
+
+    def judge(self, cases: list[Case], outcomes: list[Outcome]) -> "Verdict":
+        """The verdict on a student's outcomes, one per case, against the reference.
+
+        Runs wherever the reference runs: the in-notebook check calls it in the student's
+        kernel, the grader in its own process on outcomes sent back from the submission's kernel.
+        ``not attempted`` only when every case raised ``NotImplementedError``; otherwise the
+        first case that went wrong decides the message.
+        """
+        head = f"✘ {self.name} is not right yet."
+        if outcomes and all(o.kind == "missing" for o in outcomes):
+            return Verdict("error", f"{head}\nThe notebook defines no function named {self.name}.")
+        if all(o.kind == "not implemented" for o in outcomes):
+            return Verdict("not attempted", f"… {self.name}: not attempted yet. Replace the line "
+                           f"raise NotImplementedError(...) with your solution, then run this cell again.")
+        answers = [(c, o.value) for c, o in zip(cases, outcomes) if o.kind == "value"]
+        for case, outcome in zip(cases, outcomes):
+            call = f"{self.name}({case})"
+            if outcome.kind == "not implemented":
+                return Verdict("failed", f"{head}\nFor {call} your function raised NotImplementedError, "
+                               f"though it answers other cases: the solution is incomplete.")
+            if outcome.kind == "too slow":
+                return Verdict("failed", f"{head}\nFor {call} your function was still running after "
+                               f"{CASE_TIMEOUT:g} s and was stopped. Look for a loop that never "
+                               f"ends, or a very small time step.")
+            if outcome.kind == "raised":
+                where = outcome.where()
+                return Verdict("error", f"{head}\nFor {call} your function raised {outcome.error}"
+                               + (f"\n  at {where}" if where else ""))
+            got, expected = outcome.value, case.call(self.reference)
             problem = self._shape_problem(got, expected)
             if problem:
-                raise CheckFailed(f"{head}\nFor {self.name}({case}) {problem}.")
+                return Verdict("failed", f"{head}\nFor {call} {problem}.")
             if self.kind != "str" and not np.all(np.isfinite(self._values(got))):
-                raise CheckFailed(f"{head}\nFor {self.name}({case}) your function returned "
-                                  f"{_fmt(got)}, which is not finite (NaN or infinity); expected "
-                                  f"{_fmt(expected)}.")
+                return Verdict("failed", f"{head}\nFor {call} your function returned {_fmt(got)}, "
+                               f"which is not finite (NaN or infinity); expected {_fmt(expected)}.")
             if not self._matches(got, expected):
-                hint = self._hint(case, got, student, cases)
-                lines = [head, f"For {self.name}({case})",
+                hint = self._hint(case, got, answers)
+                lines = [head, f"For {call}",
                          f"  expected {_fmt(expected)}",
                          f"  but got  {_fmt(got)}"
                          + ("" if self.kind == "str" else f"   (compared {self.tolerance()})")]
                 if hint:
                     lines.append(f"Hint: {hint}")
-                raise CheckFailed("\n".join(lines))
-        return len(cases)
+                return Verdict("failed", "\n".join(lines))
+        return Verdict("passed", f"✔ {self.name}: all {len(cases)} cases passed ({self.tolerance()}).")
+
+
+class Verdict(NamedTuple):
+    """A check's status (one of :data:`STATUSES`) and the message that explains it."""
+
+    status: str
+    message: str

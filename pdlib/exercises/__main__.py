@@ -17,11 +17,21 @@ def main(argv=None) -> int:
     p.add_argument("-o", "--output", type=Path, required=True, help="folder to write them to")
 
     p = sub.add_parser("grade", help="grade a folder of submitted notebooks")
-    p.add_argument("submissions", type=Path)
-    p.add_argument("--json", type=Path, help="write a JSON report here")
+    p.add_argument("submissions", type=Path,
+                   help="folder of submissions: one folder per student, or files named after them")
+    p.add_argument("--json", type=Path, help="write the JSON report here")
     p.add_argument("--junit", type=Path, help="write a JUnit XML report here")
-    p.add_argument("--timeout", type=float, default=120.0, help="seconds per notebook (default 120)")
+    p.add_argument("--csv", type=Path, help="write the gradebook (one row per student) here")
+    p.add_argument("--feedback", type=Path, metavar="DIR",
+                   help="write each executed notebook and an HTML feedback page into DIR/<student>/")
+    p.add_argument("--timeout", type=float, default=120.0,
+                   help="seconds for each notebook's cells (default 120)")
     p.add_argument("--jobs", type=int, default=None, help="notebooks graded at once (default: all cores)")
+    p.add_argument("--no-sandbox", action="store_true",
+                   help="run the submissions without a sandbox, with your own rights")
+    p.add_argument("--seed", type=int, default=None,
+                   help="seed of the random cases, to repeat a run (default: a fresh one)")
+    p.add_argument("--memory", default="2G", help="memory of each sandbox, e.g. 2G or 512M (default 2G)")
 
     p = sub.add_parser("stage-public", help="copy the book's sources with student exercises, "
                                             "for a site without solutions")
@@ -33,7 +43,9 @@ def main(argv=None) -> int:
 
     p = sub.add_parser("_execute", help=argparse.SUPPRESS)
     p.add_argument("notebook")
+    p.add_argument("--cases", default=None)
     p.add_argument("--timeout", type=float, default=120.0)
+    p.add_argument("--case-timeout", type=float, default=None)
 
     args = parser.parse_args(argv)
     if args.command == "student":
@@ -47,19 +59,7 @@ def main(argv=None) -> int:
         print(f"wrote {len(written)} student notebooks to {args.output}")
         return 0
     if args.command == "grade":
-        from .grade import grade, table, write_json, write_junit
-
-        try:
-            results = grade(args.submissions, timeout=args.timeout, jobs=args.jobs)
-        except ValueError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            return 2
-        print(table(results, root=args.submissions))
-        if args.json:
-            write_json(results, args.json)
-        if args.junit:
-            write_junit(results, args.junit)
-        return 0
+        return _grade(args)
     if args.command == "stage-public":
         from .public import stage_public
 
@@ -80,10 +80,52 @@ def main(argv=None) -> int:
         print(f"no solution text in {args.site} ({len(solution_text(args.exercises))} solution lines looked for)")
         return 0
     if args.command == "_execute":
-        from .grade import execute
+        from .kernel import execute
 
-        return execute(args.notebook, args.timeout)
+        if args.case_timeout is None:
+            return execute(args.notebook, args.timeout, args.cases)
+        return execute(args.notebook, args.timeout, args.cases, args.case_timeout)
     return 2  # pragma: no cover
+
+
+def _grade(args) -> int:
+    """``grade``: check the arguments and every output path, grade, print and write the reports."""
+    from .grade import grade, parse_memory
+    from .report import check_output_paths, table, write_csv, write_feedback, write_json, write_junit
+    from .sandbox import SandboxUnavailable
+
+    try:
+        if not args.submissions.is_dir():
+            raise ValueError(f"submissions must be a directory, got {args.submissions}")
+        if not args.timeout > 0:
+            raise ValueError(f"--timeout must be a positive number of seconds, not {args.timeout:g}")
+        if args.jobs is not None and args.jobs < 1:
+            raise ValueError(f"--jobs must be at least 1, not {args.jobs}")
+        if args.seed is not None and args.seed < 0:
+            raise ValueError(f"--seed must be a whole number >= 0, not {args.seed}")
+        memory = parse_memory(args.memory)
+        check_output_paths([args.json, args.junit, args.csv], [args.feedback])
+        report = grade(args.submissions, timeout=args.timeout, jobs=args.jobs,
+                       sandbox=not args.no_sandbox, seed=args.seed, memory=memory,
+                       exclude=[args.feedback, args.json, args.junit, args.csv])
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except SandboxUnavailable as exc:
+        print(f"error: cannot create a sandbox for the submissions: {exc}. "
+              f"--no-sandbox grades without one (the notebooks then run with your own rights).",
+              file=sys.stderr)
+        return 2
+    print(table(report))
+    if args.json:
+        write_json(report, args.json)
+    if args.junit:
+        write_junit(report, args.junit)
+    if args.csv:
+        write_csv(report, args.csv)
+    if args.feedback:
+        write_feedback(report, args.feedback)
+    return 0
 
 
 if __name__ == "__main__":

@@ -1,193 +1,484 @@
-"""Grade a folder of submitted exercise notebooks.
+"""Grade a folder of submitted exercise notebooks, in a sandbox, with the checks in this process.
 
-Each notebook runs in its own process, which starts its own kernel, under a time limit; the
-checks it calls record their outcomes in a file (see :mod:`pdlib.checks`). A notebook that
-crashes its kernel, loops forever or has lost its check cells is reported as such and never
-stops the run. Notebooks are graded in parallel, one per core by default.
+For each submission :func:`grade` makes a fresh temporary folder holding that submission alone
+and the inputs of its exercises' cases (``cases.json``: drawn here with the run's seed, which
+never leaves this process), and runs :func:`execute` there through
+:func:`pdlib.exercises.sandbox.run`. :func:`execute` runs the notebook's cells in a fresh kernel,
+then asks that kernel to call each exercise's function on the cases
+(:func:`pdlib.checks.running.reply`) and writes what came back, as plain data, to
+``answers.json``. Back here that file is read as untrusted data, the outcomes are judged against
+the references by :meth:`pdlib.checks.engine.Exercise.judge`, the cells' sources are searched
+for copying (:mod:`pdlib.exercises.copying`), and points are given. Nothing the notebook does
+in its kernel can change a verdict, only the values it returns.
+
+A notebook that crashes its kernel, loops, runs into a limit or cannot be read is reported as
+such, with every exercise it should hold, and never stops the run.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
-import signal
-import subprocess
+import re
+import secrets
+import stat
 import sys
 import tempfile
+import threading
 import time
-import xml.etree.ElementTree as ET
 from concurrent.futures import ThreadPoolExecutor, as_completed
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+import nbformat
+
 from .. import checks
+from ..checks import engine, running, transfer
+from . import copying
+from .kernel import execute
+from . import sandbox as sandboxing
+from .report import (
+    SYMBOLS,
+    ExerciseResult,
+    NotebookResult,
+    Report,
+    check_output_paths,
+    table,
+    write_csv,
+    write_feedback,
+    write_json,
+    write_junit,
+)
 
-#: Symbols of the exercise statuses in the printed table.
-SYMBOLS = {"passed": "✔", "failed": "✘", "not attempted": "…", "error": "!"}
+__all__ = ["SYMBOLS", "ExerciseResult", "NotebookResult", "Report", "check_output_paths", "execute",
+           "exercises_of", "grade", "grade_submission", "identify", "parse_memory", "sandbox_limits",
+           "table", "write_csv", "write_feedback", "write_json", "write_junit"]
+
+#: Largest submission read, in bytes; a larger one is unreadable.
+SUBMISSION_LIMIT = 20 * 1024**2
+#: Largest ``answers.json`` and ``executed.ipynb`` read back from a run, in bytes.
+ANSWERS_LIMIT = 20 * 1024**2
+#: Seconds allowed, beyond the notebook's and its answers', for the run to start and end.
+STARTUP_SECONDS = 60.0
+
+#: Separators around the exercise notebook's stem in a submission's file name.
+SEPARATORS = "_-. "
+#: What reads the answers of a run that left none readable.
+UNREADABLE_ANSWERS = "the submission's answers could not be read"
+
+#: The child's entry: ``python -m pdlib.exercises _execute`` with one import left out. nbformat
+#: pulls in jsonschema, which builds the grammar of its optional ``rfc3987_syntax`` (IRI
+#: formats, which no notebook check uses) at import: 1.4 s of every child's start here, against
+#: 0.2 s without it (``python -c "import nbformat"``, measured on 2 cores).
+CHILD_ENTRY = ("import sys; sys.modules.setdefault('rfc3987_syntax', None); "
+          "from pdlib.exercises.__main__ import main; sys.exit(main(sys.argv[1:]))")
+
+def _stems() -> set[str]:
+    return {ex.notebook for ex in checks.CATALOGUE.values() if ex.notebook}
 
 
-@dataclass
-class NotebookResult:
-    """Outcome of one submitted notebook."""
-
-    path: str
-    status: str  # "completed", "timed out", "kernel died", "unreadable"
-    seconds: float
-    exercises: dict = field(default_factory=dict)  # name -> {"status", "message"}
-    note: str = ""
+def exercises_of(notebook: str) -> list[str]:
+    """The exercises of an exercise notebook (by its stem), in the catalogue's order."""
+    return [name for name, ex in checks.CATALOGUE.items() if notebook and ex.notebook == notebook]
 
 
-def expected_exercises(path: Path) -> list[str]:
-    """The exercises a submission should contain, from the exercise notebook it was made from.
+def identify(path, root, nb=None) -> tuple[str, str, str]:
+    """The exercise notebook, how it was found, and the student of a submission.
 
-    A submission's file name contains the name of its exercise notebook (``alice_01_spring_mass_
-    exercises.ipynb``, or the file itself under a folder per student).
+    Parameters
+    ----------
+    path : path
+        The submission.
+    root : path
+        The submissions folder.
+    nb : nbformat.NotebookNode, optional
+        The submission, read; its ``metadata.pdlib.exercise_notebook`` names its exercise
+        notebook, and only without it is the file name searched for a notebook's stem.
+
+    Returns
+    -------
+    notebook : str
+        The exercise notebook's stem, ``""`` if none is recognised.
+    matched_by : str
+        ``"metadata"``, ``"file name"`` or ``""``.
+    student : str
+        The first folder under ``root``; for a file directly in ``root``, its name with the
+        exercise notebook's stem and the separators around it removed (the whole file stem
+        when that leaves nothing or no stem is recognised).
+
+    Examples
+    --------
+    >>> identify("subs/alice_05_desired_velocity_exercises.ipynb", "subs")
+    ('05_desired_velocity_exercises', 'file name', 'alice')
+    >>> identify("subs/bob/hw5.ipynb", "subs")
+    ('', '', 'bob')
     """
-    stem = path.stem
-    return [name for name, ex in checks.CATALOGUE.items() if ex.notebook and ex.notebook in stem]
+    path, root, stems = Path(path), Path(root), _stems()
+    notebook, matched_by = "", ""
+    meta = (nb or {}).get("metadata", {}) if isinstance(nb, dict) else {}
+    pdlib_meta = meta.get("pdlib") if isinstance(meta, dict) else None
+    claimed = pdlib_meta.get("exercise_notebook") if isinstance(pdlib_meta, dict) else None
+    if isinstance(claimed, str) and claimed in stems:
+        notebook, matched_by = claimed, "metadata"
+    else:
+        found = sorted((s for s in stems if s in path.stem), key=len, reverse=True)
+        if found:
+            notebook, matched_by = found[0], "file name"
+    parts = path.relative_to(root).parts
+    if len(parts) > 1:
+        return notebook, matched_by, parts[0]
+    student = path.stem
+    named = next((s for s in sorted(stems, key=len, reverse=True) if s in path.stem), "")
+    if named:
+        before, _, after = path.stem.partition(named)
+        student = "_".join(p for p in (before.strip(SEPARATORS), after.strip(SEPARATORS)) if p) or path.stem
+    return notebook, matched_by, student
 
 
-def _run_notebook(path: Path, results: Path, timeout: float) -> tuple[str, str]:
-    """Run one notebook in a child process and its own kernel; return (status, note)."""
-    env = dict(os.environ, **{checks.RESULTS_ENV: str(results)})
-    cmd = [sys.executable, "-m", "pdlib.exercises", "_execute", str(path), "--timeout", str(timeout)]
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            start_new_session=True, text=True)
+def parse_memory(text) -> int:
+    """Bytes from ``"2G"``, ``"512M"``, ``"1.5GiB"`` or ``"2147483648"`` (units of 1024).
+
+    Raises
+    ------
+    ValueError
+        If ``text`` is not such an amount, or is below 128 MiB.
+    """
+    match = re.fullmatch(r"\s*(\d+(?:\.\d+)?)\s*([kmgt]?)(?:i?b)?\s*", str(text), re.I)
+    if not match:
+        raise ValueError(f"--memory takes an amount like 2G or 512M, not {text!r}")
+    value = float(match[1]) * 1024 ** " kmgt".index(match[2].lower() or " ")
+    if value < 128 * 1024**2:
+        raise ValueError(f"--memory must be at least 128M (a kernel needs that much), not {text!r}")
+    return int(value)
+
+
+def _read_untrusted(path: Path, limit: int) -> bytes:
+    """A file a run left behind: a regular file, not a link, at most ``limit`` bytes."""
+    if path.is_symlink():
+        raise ValueError(f"{path.name} is a symbolic link")
+    fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
     try:
-        out, err = proc.communicate(timeout=timeout + 30)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.communicate()
-        return "timed out", f"stopped after {timeout:g} s"
-    if proc.returncode == 0:
-        return "completed", ""
-    last = (out.strip().splitlines() or err.strip().splitlines() or [""])[-1]
-    if "timed out" in last:
-        return "timed out", last
-    if "kernel died" in last:
-        return "kernel died", last
-    return "unreadable" if "unreadable" in last else "kernel died", last or f"exit code {proc.returncode}"
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise ValueError(f"{path.name} is not a regular file")
+        if info.st_size > limit:
+            raise ValueError(f"{path.name} is larger than {limit} bytes")
+        with os.fdopen(fd, "rb", closefd=False) as fh:
+            data = fh.read(limit + 1)
+    finally:
+        os.close(fd)
+    if len(data) > limit:
+        raise ValueError(f"{path.name} is larger than {limit} bytes")
+    return data
 
 
-def grade_notebook(path, timeout: float = 120.0) -> NotebookResult:
-    """Run one submission and collect its exercise outcomes."""
-    path = Path(path)
+def _read_answers(workdir: Path) -> dict:
+    """``answers.json`` of a run, checked for its shape; a ValueError if it has none."""
+    data = json.loads(_read_untrusted(workdir / "answers.json", ANSWERS_LIMIT))
+    if type(data) is not dict or type(data.get("answers")) is not dict or type(data.get("cells")) is not list:
+        raise ValueError("answers.json does not hold cells and answers")
+    if data.get("status") not in ("completed", "timed out", "kernel died", "unreadable"):
+        raise ValueError("answers.json has no known status")
+    cells = {}
+    for rec in data["cells"]:
+        if type(rec) is dict and type(rec.get("index")) is int:
+            cells.setdefault(rec["index"], {"ename": str(rec.get("ename", ""))[:200],
+                                            "evalue": str(rec.get("evalue", ""))[:1000],
+                                            "line": rec.get("line") if type(rec.get("line")) is int else None})
+    return {"status": data["status"], "cells": cells, "answers": data["answers"]}
+
+
+def _cell_error(cells: dict, source: dict[int, str], name: str) -> str | None:
+    """``"cell 4 raised NameError: ... (line 3)"`` for the first cell defining ``name`` that raised."""
+    define = re.compile(rf"^[ \t]*(?:async[ \t]+)?def[ \t]+{re.escape(name)}[ \t]*\(", re.M)
+    defining = [i for i, text in sorted(source.items()) if define.search(text)]
+    for index in defining:
+        err = cells.get(index)
+        if err:
+            line = f" (line {err['line']})" if err["line"] else ""
+            return f"cell {index} raised {err['ename']}: {err['evalue']}{line}"
+    return None if defining else ""
+
+
+def _no_result(status: str, stopped: str, note: str, name: str) -> str:
+    if stopped:
+        return f"no result for {name}: the sandbox stopped the notebook ({stopped})"
+    detail = note.partition(": ")[2] if note.startswith(status + ": ") else note
+    if status == "timed out":
+        return f"no result for {name}: the notebook timed out before it was called ({detail})"
+    if status == "kernel died":
+        return f"no result for {name}: the kernel died before it answered" + (
+            f" ({detail})" if detail and detail.lower() != "kernel died" else "")
+    if status == "completed":
+        return (f"no result for {name}: the kernel sent no answer (did a cell replace sys.stdout, "
+                f"or end the kernel?)")
+    return f"no result for {name}: {note or status}"
+
+
+def _judge(name: str, cases, text, run: dict, source: dict[int, str]) -> tuple[str, str]:
+    """The status and message of one exercise from the text its kernel sent back."""
+    ex = checks.CATALOGUE[name]
+    if text is None:
+        return "error", _no_result(run["status"], run["stopped"], run["note"], name)
+    try:
+        if type(text) is not str:
+            raise ValueError("not a string")
+        outcomes = running.outcomes_from_json(text, len(cases))
+    except (ValueError, TypeError, KeyError, OverflowError, RecursionError):
+        return "error", f"{UNREADABLE_ANSWERS} (the answer for {name} is malformed)"
+    if all(o.kind == "missing" for o in outcomes):
+        raised = _cell_error(run["cells"], source, name)
+        if raised:
+            return "error", f"✘ {name}: {raised}"
+        if raised == "":
+            return "error", f"✘ {name}: no function named {name} is defined in the notebook"
+    try:
+        verdict = ex.judge(cases, outcomes)
+    except Exception as exc:  # values no reference can be compared with
+        return "error", f"✘ {name}: the answers could not be compared ({type(exc).__name__}: {exc})"
+    return verdict.status, verdict.message
+
+
+def _not_graded(path, root, status: str, reason: str, start: float) -> NotebookResult:
+    """A submission none of whose exercises could be graded: each an error, with ``reason``."""
+    notebook, matched_by, student = identify(path, root)
+    why = {"unreadable": "the notebook could not be read"}.get(status, "the grader failed on it")
+    exercises = {n: ExerciseResult("error", f"{why}: {reason}", 0, checks.CATALOGUE[n].points)
+                 for n in exercises_of(notebook)}
+    return NotebookResult(str(path), student, notebook, matched_by, status,
+                          time.perf_counter() - start, reason, exercises)
+
+
+def _run_in_sandbox(name: str, nb_bytes: bytes, cases: dict, *, timeout, limits, use_sandbox,
+                    mpl_cache) -> tuple[dict, str, "sandboxing.Outcome | None", str]:
+    """Run one submission; its answers (or None), executed notebook text, outcome and problem."""
+    case_timeout = engine.CASE_TIMEOUT
+    budget = timeout + sum(len(c) * case_timeout + 10 for c in cases.values()) + STARTUP_SECONDS
+    with tempfile.TemporaryDirectory(prefix="pdlib-grade-") as tmp:
+        workdir = Path(tmp)
+        (workdir / name).write_bytes(nb_bytes)
+        (workdir / "cases.json").write_text(json.dumps(cases, allow_nan=False))
+        argv = [sys.executable, "-c", CHILD_ENTRY, "_execute", name, "--cases", "cases.json",
+                "--timeout", repr(float(timeout)), "--case-timeout", repr(float(case_timeout))]
+        try:
+            outcome = sandboxing.run(argv, workdir, timeout=budget, limits=limits, sandbox=use_sandbox,
+                                    mpl_cache=mpl_cache)
+        except (sandboxing.SandboxUnavailable, OSError) as exc:
+            return None, "", None, f"the submission could not be run: {exc}"
+        problem = ""
+        try:
+            answers = _read_answers(workdir)
+        except (OSError, ValueError, RecursionError) as exc:
+            answers, problem = None, f"{UNREADABLE_ANSWERS} ({exc})"
+        try:
+            executed = _read_untrusted(workdir / "executed.ipynb", ANSWERS_LIMIT).decode("utf-8")
+            nbformat.reads(executed, as_version=4)
+        except Exception:  # the kernel could have written anything there
+            executed = ""
+    return answers, executed, outcome, problem
+
+
+def _last_line(text: str) -> str:
+    lines = [line for line in text.strip().splitlines() if line.strip()]
+    return lines[-1][:300] if lines else ""
+
+
+def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=None,
+                     use_sandbox: bool = True, mpl_cache=None) -> NotebookResult:
+    """Grade one submission (see the module docstring).
+
+    Parameters
+    ----------
+    path, root : path
+        The submission and the submissions folder it was found in.
+    seed : int
+        Seed of the random cases.
+    timeout : float
+        Seconds for the notebook's own cells; the calls of its functions get their own time.
+    limits : pdlib.exercises.sandbox.Limits, optional
+    use_sandbox : bool
+    mpl_cache : path, optional
+        From :func:`pdlib.exercises.sandbox.prepare_matplotlib_cache`.
+
+    Returns
+    -------
+    NotebookResult
+    """
     start = time.perf_counter()
-    with tempfile.TemporaryDirectory() as tmp:
-        results = Path(tmp) / "results.jsonl"
-        results.touch()
-        status, note = _run_notebook(path, results, timeout)
-        records = [json.loads(line) for line in results.read_text().splitlines() if line.strip()]
-    exercises = {}
-    for rec in records:  # the last outcome of each exercise counts
-        exercises[rec["exercise"]] = {"status": rec["status"], "message": rec["message"]}
-    for name in expected_exercises(path):
-        if name not in exercises:
-            why = {"completed": "its check never ran: the check cell is missing or was never reached"}.get(
-                status, f"no result: the notebook {status} before its check ran")
-            exercises[name] = {"status": "error", "message": why}
-    if status == "completed" and any(e["message"].startswith("its check never ran") for e in exercises.values()):
-        note = "check cells missing"
-    return NotebookResult(str(path), status, time.perf_counter() - start, exercises, note)
+    path, root = Path(path), Path(root)
+    try:
+        if path.stat().st_size > SUBMISSION_LIMIT:
+            raise ValueError(f"larger than {SUBMISSION_LIMIT // 1024**2} MiB")
+        raw = path.read_bytes()
+        nb = nbformat.reads(raw.decode("utf-8"), as_version=4)
+        source = dict(copying.code_cells(nb))
+    except Exception as exc:
+        return _not_graded(path, root, "unreadable", f"{type(exc).__name__}: {str(exc)[:300]}", start)
+    notebook, matched_by, student = identify(path, root, nb)
+    result = NotebookResult(str(path), student, notebook, matched_by, "completed")
+    names = exercises_of(notebook)
+    if not names:
+        result.status = "unknown notebook"
+        result.note = ("neither its metadata (pdlib.exercise_notebook) nor its file name names an "
+                       "exercise notebook of the course")
+        result.seconds = time.perf_counter() - start
+        return result
+    cases = {n: checks.CATALOGUE[n].cases(seed) for n in names}
+    try:
+        flags = copying.find_copying(sorted(source.items()), copying.forbidden_names(names), sorted(_stems()))
+    except Exception as exc:  # never lose a grade to the copying check
+        flags, result.note = [], f"the copying check failed: {type(exc).__name__}: {exc}"
+    name = re.sub(r"[^\w.-]", "_", path.name).lstrip("-.") or "submission.ipynb"
+    answers, executed, outcome, problem = _run_in_sandbox(
+        name, raw, {n: [transfer.encode(c.args()) for c in cs] for n, cs in cases.items()},
+        timeout=timeout, limits=limits or sandboxing.Limits(), use_sandbox=use_sandbox, mpl_cache=mpl_cache)
+    stopped = outcome.stopped if outcome else ""
+    if outcome is None:
+        result.status, note = "error", problem
+    elif stopped:
+        result.status, note = "stopped", f"stopped by the sandbox: {stopped}"
+    elif answers is None:
+        result.status = "error"
+        note = f"{problem}; exit code {outcome.returncode}: {_last_line(outcome.stderr) or _last_line(outcome.stdout)}"
+    else:
+        result.status = answers["status"]
+        note = "" if result.status == "completed" else _last_line(outcome.stdout)
+    result.note = "; ".join(p for p in (note, result.note) if p)
+    run = {"status": result.status, "stopped": stopped, "note": note,
+           "cells": answers["cells"] if answers else {}}
+    for n in names:
+        ex = checks.CATALOGUE[n]
+        if answers is None and outcome is not None and not stopped:
+            status, message = "error", problem or UNREADABLE_ANSWERS
+        else:
+            status, message = _judge(n, cases[n], (answers or {}).get("answers", {}).get(n), run, source)
+        reasons = [f.reason for f in flags if f.exercise in (n, None)]
+        if reasons:
+            message = (f"⚑ {n}: flagged as copied; 0 points until an instructor overrides it.\n"
+                       + "\n".join(reasons) + f"\nThe check's own verdict was: {status}\n{message}")
+            status = "flagged"
+        points = ex.points if status == "passed" else 0
+        result.exercises[n] = ExerciseResult(status, message, points, ex.points, reasons)
+    result.executed = executed or nbformat.writes(nb)
+    result.seconds = time.perf_counter() - start
+    return result
 
 
-def _progress(done: int, total: int, name: str) -> None:
-    width = 30
-    filled = int(width * done / max(total, 1))
-    bar = "#" * filled + "-" * (width - filled)
-    print(f"\r[{bar}] {done}/{total} {name[:40]:<40}", end="" if done < total else "\n",
-          file=sys.stderr, flush=True)
+def _find(root: Path, exclude) -> list[Path]:
+    skip = [Path(p).resolve() for p in exclude if p is not None]
+    found = []
+    for p in sorted(root.rglob("*.ipynb")):
+        if ".ipynb_checkpoints" in p.parts or not p.is_file():
+            continue
+        if any(s == p.resolve() or s in p.resolve().parents for s in skip):
+            continue
+        found.append(p)
+    return found
 
 
-def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress: bool = True):
+def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress: bool = True,
+          sandbox: bool = True, seed: int | None = None, memory: int | str = 2 * 1024**3,
+          exclude=()) -> Report:
     """Grade every ``.ipynb`` under ``submissions`` (recursively), in parallel.
 
-    Returns a list of :class:`NotebookResult`, in path order.
+    Parameters
+    ----------
+    submissions : path
+        The submissions folder: one folder per student, or files named after the student.
+    timeout : float
+        Seconds each notebook's cells may run (> 0).
+    jobs : int, optional
+        Submissions graded at once (>= 1); all cores by default.
+    progress : bool
+        Show a progress bar on stderr.
+    sandbox : bool
+        Run each submission in a sandbox (:mod:`pdlib.exercises.sandbox`); False runs them with
+        the grader's own rights.
+    seed : int, optional
+        Seed of the random cases (>= 0); a fresh one for every run by default. The report
+        records it, and passing it again repeats the run.
+    memory : int or str
+        Memory of each sandbox, in bytes or as ``"2G"``.
+    exclude : iterable of path
+        Files or folders under ``submissions`` not to grade (e.g. the feedback folder).
+
+    Returns
+    -------
+    Report
+
+    Raises
+    ------
+    ValueError
+        For a missing folder or an argument out of range.
+    pdlib.exercises.sandbox.SandboxUnavailable
+        If ``sandbox`` is true and no sandbox can be made here.
     """
     root = Path(submissions)
     if not root.is_dir():
         raise ValueError(f"submissions must be a directory, got {root}")
-    paths = sorted(p for p in root.rglob("*.ipynb") if ".ipynb_checkpoints" not in p.parts)
+    if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
+        raise ValueError(f"--timeout must be a positive number of seconds, not {timeout}")
+    if jobs is not None and jobs < 1:
+        raise ValueError(f"--jobs must be at least 1, not {jobs}")
+    if seed is not None and not 0 <= seed < 2**63:
+        raise ValueError(f"--seed must be a whole number >= 0, not {seed}")
+    limits = sandbox_limits(memory)
+    if sandbox:
+        ok, why = sandboxing.available()
+        if not ok:
+            raise sandboxing.SandboxUnavailable(why)
+        detail = why
+    else:
+        detail = "--no-sandbox: the submissions ran with the grader's own rights"
+    seed = secrets.randbits(32) if seed is None else int(seed)
+    report = Report(seed, {"enabled": bool(sandbox), "detail": detail}, str(root))
+    paths = _find(root, exclude)
     jobs = jobs or os.cpu_count() or 1
-    results = []
-    with ThreadPoolExecutor(max_workers=jobs) as pool:
-        futures = {pool.submit(grade_notebook, p, timeout): p for p in paths}
-        for done, fut in enumerate(as_completed(futures), start=1):
-            results.append(fut.result())
-            if progress:
-                _progress(done, len(paths), futures[fut].name)
-    return sorted(results, key=lambda r: r.path)
+    with tempfile.TemporaryDirectory(prefix="pdlib-grade-run-") as tmp:
+        try:
+            mpl_cache = sandboxing.prepare_matplotlib_cache(Path(tmp) / "matplotlib")
+        except Exception:  # without the cache each run builds its own: slower, not wrong
+            mpl_cache = None
+        bar = _progress_bar(len(paths), progress)
+        lock = threading.Lock()
+
+        def one(path: Path) -> NotebookResult:
+            if bar is not None:
+                with lock:
+                    name = str(path.relative_to(root))
+                    bar.set_postfix_str(name if len(name) <= 60 else "…" + name[-59:])
+            start = time.perf_counter()
+            try:
+                return grade_submission(path, root, seed=seed, timeout=timeout, limits=limits,
+                                        use_sandbox=sandbox, mpl_cache=mpl_cache)
+            except Exception as exc:  # one submission must never stop the run
+                return _not_graded(path, root, "error", f"{type(exc).__name__}: {str(exc)[:300]}", start)
+
+        try:
+            with ThreadPoolExecutor(max_workers=jobs) as pool:
+                for fut in as_completed([pool.submit(one, p) for p in paths]):
+                    report.notebooks.append(fut.result())
+                    if bar is not None:
+                        bar.update(1)
+        finally:
+            if bar is not None:
+                bar.close()
+    report.notebooks.sort(key=lambda r: r.path)
+    return report
 
 
-def table(results, root=None) -> str:
-    """A plain-text table: one row per notebook, one column per exercise."""
-    names = sorted({n for r in results for n in r.exercises}, key=list(checks.CATALOGUE).index)
-    rel = [str(Path(r.path).relative_to(root)) if root else r.path for r in results]
-    width = max([len("notebook")] + [len(p) for p in rel])
-    col = 17
-    head = f"{'notebook':<{width}}  {'status':<12}" + "".join(f"  {n[:col]:<{col}}" for n in names)
-    lines = [head, "-" * len(head)]
-    for path, r in zip(rel, results):
-        cells = "".join(
-            f"  {(SYMBOLS[r.exercises[n]['status']] + ' ' + r.exercises[n]['status']) if n in r.exercises else '':<{col}}"
-            for n in names)
-        lines.append(f"{path:<{width}}  {r.status:<12}{cells}")
-    counts = {s: sum(e["status"] == s for r in results for e in r.exercises.values()) for s in SYMBOLS}
-    lines.append("")
-    lines.append(", ".join(f"{v} {k}" for k, v in counts.items()) + f" ({len(results)} notebooks)")
-    return "\n".join(lines)
+def sandbox_limits(memory) -> sandboxing.Limits:
+    """The sandbox's limits with ``memory`` (bytes, or an amount such as ``"2G"``)."""
+    memory_bytes = memory if isinstance(memory, int) else parse_memory(memory)
+    if memory_bytes < 128 * 1024**2:
+        raise ValueError(f"--memory must be at least 128M, not {memory_bytes} bytes")
+    return sandboxing.Limits(memory_bytes=memory_bytes)
 
 
-def write_json(results, path) -> None:
-    summary = {s: sum(e["status"] == s for r in results for e in r.exercises.values()) for s in SYMBOLS}
-    Path(path).write_text(json.dumps({"notebooks": [asdict(r) for r in results], "summary": summary},
-                                     indent=2, ensure_ascii=False))
+def _progress_bar(total: int, show: bool):
+    if not show:
+        return None
+    from tqdm import tqdm  # only for the command line
 
-
-def write_junit(results, path) -> None:
-    suites = ET.Element("testsuites", name="pdlib exercises")
-    for r in results:
-        ex = r.exercises
-        suite = ET.SubElement(suites, "testsuite", name=r.path, tests=str(len(ex)),
-                              failures=str(sum(e["status"] == "failed" for e in ex.values())),
-                              errors=str(sum(e["status"] == "error" for e in ex.values())),
-                              skipped=str(sum(e["status"] == "not attempted" for e in ex.values())),
-                              time=f"{r.seconds:.3f}")
-        for name, e in ex.items():
-            case = ET.SubElement(suite, "testcase", classname=Path(r.path).stem, name=name)
-            tag = {"failed": "failure", "error": "error", "not attempted": "skipped"}.get(e["status"])
-            if tag:
-                ET.SubElement(case, tag, message=e["message"].splitlines()[0] if e["message"] else "").text = e["message"]
-        if r.note or r.status != "completed":
-            ET.SubElement(suite, "system-out").text = f"{r.status}: {r.note}".strip()
-    ET.ElementTree(suites).write(path, encoding="utf-8", xml_declaration=True)
-
-
-def execute(path: str, timeout: float) -> int:
-    """Child-process entry point: run the notebook in a fresh kernel, errors allowed."""
-    import nbformat
-    from nbclient import NotebookClient
-    from nbclient.exceptions import CellTimeoutError, DeadKernelError
-
-    try:
-        nb = nbformat.read(path, as_version=4)
-    except Exception as exc:
-        print(f"unreadable: {type(exc).__name__}: {exc}")
-        return 3
-    client = NotebookClient(nb, timeout=timeout, kernel_name="python3", allow_errors=True,
-                            resources={"metadata": {"path": str(Path(path).parent)}})
-    deadline = time.monotonic() + timeout
-    try:
-        with client.setup_kernel():
-            for index, cell in enumerate(nb.cells):
-                if time.monotonic() > deadline:
-                    print(f"timed out before cell {index}")
-                    return 4
-                client.execute_cell(cell, index)
-    except CellTimeoutError:
-        print(f"timed out: a cell ran longer than {timeout:g} s")
-        return 4
-    except DeadKernelError as exc:
-        print(f"kernel died: {exc}")
-        return 5
-    return 0
+    return tqdm(total=total, file=sys.stderr, unit="notebook", desc="grading", dynamic_ncols=True,
+                bar_format="{desc}: {n}/{total} |{bar}| {elapsed} elapsed, {remaining} left{postfix}")

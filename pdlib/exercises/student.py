@@ -64,9 +64,27 @@ def strip_solutions(source: str, where: str = "<source>") -> str:
     return "\n".join(out)
 
 
-def student_notebook(nb: nbformat.NotebookNode, name: str = "<notebook>") -> nbformat.NotebookNode:
-    """The student version of an instructor notebook (a new notebook; the input is not changed)."""
+def student_notebook(nb: nbformat.NotebookNode, name: str = "<notebook>",
+                     exercise_notebook: str | None = None) -> nbformat.NotebookNode:
+    """The student version of an instructor notebook (a new notebook; the input is not changed).
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The instructor notebook.
+    name : str
+        Its name, for error messages.
+    exercise_notebook : str, optional
+        The stem of the instructor notebook's file (``"05_desired_velocity_exercises"``),
+        written into the metadata as ``metadata.pdlib.exercise_notebook``: the grader finds a
+        submission's exercises by it, whatever the file is renamed to. By default the stem of
+        ``name`` (a notebook's path or stem), when a name is given.
+    """
+    if exercise_notebook is None and name != "<notebook>":
+        exercise_notebook = Path(name).stem
     student = copy.deepcopy(nb)
+    if exercise_notebook:
+        student.metadata.setdefault("pdlib", {})["exercise_notebook"] = exercise_notebook
     for index, cell in enumerate(student.cells):
         where = f"{name}, cell {index}"
         if cell.cell_type == "code":
@@ -90,7 +108,7 @@ def write_student_versions(source_dir, out_dir) -> list[Path]:
     converted = []
     for path in sorted(source_dir.glob("*.ipynb")):
         nb = nbformat.read(path, as_version=4)
-        converted.append((out_dir / path.name, student_notebook(nb, str(path))))
+        converted.append((out_dir / path.name, student_notebook(nb, str(path), path.stem)))
     out_dir.mkdir(parents=True, exist_ok=True)
     for target, nb in converted:
         nbformat.write(nb, target)

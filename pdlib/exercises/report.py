@@ -1,0 +1,432 @@
+"""The results of a grading run, and what is made of them: table, JSON, JUnit, CSV, feedback.
+
+:func:`pdlib.exercises.grade.grade` returns a :class:`Report`: one :class:`NotebookResult` per
+submission found, each with one :class:`ExerciseResult` per exercise its exercise notebook holds.
+The writers here take that report:
+
+- :func:`table`: the printed gradebook, one row per student, then the flagged solutions, the
+  notebooks that did not run to the end, the seed and how the sandbox held;
+- :func:`write_json`: everything, for programs;
+- :func:`write_junit`: one test suite per notebook, one test case per exercise;
+- :func:`write_csv`: the gradebook, one row per student, for a spreadsheet or an LMS import;
+- :func:`write_feedback`: per submission, the executed notebook and an HTML page to hand back.
+
+A student who hands in two copies of the same exercise notebook is graded on the copy with the
+higher score (the copies are not merged exercise by exercise); the report lists both.
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import json
+import os
+import re
+import tempfile
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import nbformat
+
+from .. import checks
+
+#: Symbols of the exercise statuses in the printed table.
+SYMBOLS = {"passed": "✔", "failed": "✘", "not attempted": "…", "error": "!", "flagged": "⚑"}
+
+#: Which status shows for a student when two copies of a notebook score the same.
+_RANK = {"passed": 4, "flagged": 3, "failed": 2, "not attempted": 1, "error": 0}
+
+
+@dataclass
+class ExerciseResult:
+    """The grade of one exercise of one submission.
+
+    Attributes
+    ----------
+    status : str
+        One of :data:`SYMBOLS`' keys.
+    message : str
+        The check's message; for a flagged exercise the reasons, then the check's own verdict.
+    points, max_points : int
+        Points earned (the exercise's points when passed, else 0) and that could be.
+    flags : list of str
+        Why the solution is flagged as copied; empty when it is not.
+    """
+
+    status: str
+    message: str
+    points: int = 0
+    max_points: int = 1
+    flags: list[str] = field(default_factory=list)
+
+    def __getitem__(self, key: str):
+        """``result["status"]`` and the like: the fields by their names in the JSON report."""
+        if key not in ("status", "message", "points", "max_points", "flags"):
+            raise KeyError(key)
+        return getattr(self, key)
+
+    def to_dict(self) -> dict:
+        """The exercise as JSON-ready data."""
+        return {"status": self.status, "message": self.message, "points": self.points,
+                "max_points": self.max_points, "flags": list(self.flags)}
+
+
+@dataclass
+class NotebookResult:
+    """What became of one submitted notebook.
+
+    Attributes
+    ----------
+    path : str
+        The submission's path, as found under the submissions folder.
+    student : str
+        The student it belongs to (see :func:`pdlib.exercises.grade.identify`).
+    notebook : str
+        Stem of the exercise notebook it was made from (``""`` when none is recognised).
+    matched_by : str
+        ``"metadata"`` or ``"file name"``: how ``notebook`` was found (``""`` when it was not).
+    status : str
+        ``"completed"``, ``"timed out"``, ``"kernel died"``, ``"unreadable"``, ``"stopped"``
+        (the sandbox stopped it at a limit, named in ``note``), ``"error"`` (it could not be
+        run) or ``"unknown notebook"`` (not an exercise notebook of the course; not run).
+    seconds : float
+        Time spent on it.
+    note : str
+        Why the status is not ``"completed"``, or other remarks.
+    exercises : dict
+        Exercise name -> :class:`ExerciseResult`, for every exercise of its exercise notebook.
+    executed : str
+        The executed notebook (nbformat JSON text), for :func:`write_feedback`; ``""`` when
+        there is none. Not part of the JSON report.
+    """
+
+    path: str
+    student: str
+    notebook: str
+    matched_by: str
+    status: str
+    seconds: float = 0.0
+    note: str = ""
+    exercises: dict[str, ExerciseResult] = field(default_factory=dict)
+    executed: str = field(default="", repr=False)
+
+    @property
+    def points(self) -> int:
+        """Points of this submission."""
+        return sum(e.points for e in self.exercises.values())
+
+    @property
+    def max_points(self) -> int:
+        """Points it could have earned."""
+        return sum(e.max_points for e in self.exercises.values())
+
+    def to_dict(self) -> dict:
+        """The notebook as JSON-ready data (without the executed notebook)."""
+        return {"path": self.path, "student": self.student, "notebook": self.notebook,
+                "matched_by": self.matched_by, "status": self.status,
+                "seconds": round(self.seconds, 3), "note": self.note, "points": self.points,
+                "max_points": self.max_points,
+                "exercises": {name: e.to_dict() for name, e in self.exercises.items()}}
+
+
+@dataclass
+class Report:
+    """A grading run: its seed, its sandbox and every submission's result.
+
+    Attributes
+    ----------
+    seed : int
+        The seed of the random cases; ``grade(..., seed=seed)`` repeats the run exactly.
+    sandbox : dict
+        ``{"enabled": bool, "detail": str}``: whether the submissions ran in a sandbox and how
+        its limits held (or why there was none).
+    root : str
+        The submissions folder.
+    notebooks : list of NotebookResult
+        In path order.
+    """
+
+    seed: int
+    sandbox: dict
+    root: str
+    notebooks: list[NotebookResult] = field(default_factory=list)
+
+    def __iter__(self):
+        """The notebooks' results, in path order."""
+        return iter(self.notebooks)
+
+    def __len__(self) -> int:
+        return len(self.notebooks)
+
+    def best(self) -> dict[str, dict[str, ExerciseResult]]:
+        """Student -> exercise -> its result in the student's best copy of that exercise notebook.
+
+        Copies are not merged: of two copies of one exercise notebook, the one with more points
+        counts as a whole (the first one handed in, in path order, on a tie).
+        """
+        chosen: dict[tuple[str, str], NotebookResult] = {}
+        for nb in self.notebooks:
+            key = (nb.student, nb.notebook)
+            if key not in chosen or nb.points > chosen[key].points:
+                chosen[key] = nb
+        out: dict[str, dict[str, ExerciseResult]] = {}
+        for (student, _), nb in chosen.items():
+            out.setdefault(student, {}).update(nb.exercises)
+        return dict(sorted(out.items()))
+
+    def students(self) -> dict[str, dict[str, int]]:
+        """Student -> ``{"points", "max_points"}`` over the exercises of their notebooks."""
+        return {student: {"points": sum(e.points for e in exercises.values()),
+                          "max_points": sum(e.max_points for e in exercises.values())}
+                for student, exercises in self.best().items()}
+
+    def flagged(self) -> list[dict[str, str]]:
+        """Every flag of the run: ``{"path", "student", "exercise", "reason"}``."""
+        return [{"path": nb.path, "student": nb.student, "exercise": name, "reason": reason}
+                for nb in self.notebooks for name, ex in nb.exercises.items() for reason in ex.flags]
+
+    def summary(self) -> dict[str, int]:
+        """How many exercises, over all submissions, have each status."""
+        return {s: sum(e.status == s for nb in self.notebooks for e in nb.exercises.values())
+                for s in SYMBOLS}
+
+    def exercise_names(self) -> list[str]:
+        """The exercises met in the run, in the catalogue's order."""
+        seen = {name for nb in self.notebooks for name in nb.exercises}
+        return [name for name in checks.CATALOGUE if name in seen]
+
+    def to_dict(self) -> dict:
+        """The whole report as JSON-ready data."""
+        return {"seed": self.seed, "sandbox": dict(self.sandbox),
+                "notebooks": [nb.to_dict() for nb in self.notebooks],
+                "students": self.students(), "flagged": self.flagged(), "summary": self.summary()}
+
+
+def table(report: Report) -> str:
+    """The printed gradebook.
+
+    Parameters
+    ----------
+    report : Report
+
+    Returns
+    -------
+    str
+        One row per student (points, then each exercise's status symbol and points), then the
+        notebooks that did not run to the end, the flagged solutions, the counts, the seed and
+        the sandbox.
+    """
+    names, best, students = report.exercise_names(), report.best(), report.students()
+    width = max([len("student")] + [len(s) for s in best])
+    cols = [max(len(n), 5) for n in names]
+    head = f"{'student':<{width}}  {'points':>9}" + "".join(f"  {n:<{c}}" for n, c in zip(names, cols))
+    lines = [head, "-" * len(head)]
+    for student, exercises in best.items():
+        total = students[student]
+        cells = ""
+        for name, c in zip(names, cols):
+            ex = exercises.get(name)
+            text = f"{SYMBOLS.get(ex.status, '?')} {ex.points}" if ex else ""
+            cells += f"  {text:<{c}}"
+        lines.append(f"{student:<{width}}  {str(total['points']) + '/' + str(total['max_points']):>9}{cells}")
+    root = Path(report.root)
+    trouble = [nb for nb in report.notebooks if nb.status != "completed"]
+    if trouble:
+        lines += ["", "Notebooks that did not run to the end:"]
+        lines += [f"  {_relative(nb.path, root)}: {nb.status}" + (f" ({nb.note})" if nb.note else "")
+                  for nb in trouble]
+    flagged = report.flagged()
+    if flagged:
+        lines += ["", f"Flagged as copied ({len(flagged)}; 0 points until an instructor overrides them):"]
+        lines += [f"  {_relative(f['path'], root)} [{f['student']}] {f['exercise']}: {f['reason']}"
+                  for f in flagged]
+    lines += ["", ", ".join(f"{v} {k}" for k, v in report.summary().items())
+              + f" ({len(report.notebooks)} notebooks, {len(best)} students)",
+              f"seed: {report.seed} (repeat this run with --seed {report.seed})",
+              "sandbox: " + ("on" if report.sandbox.get("enabled") else "OFF")
+              + (f" ({report.sandbox.get('detail')})" if report.sandbox.get("detail") else "")]
+    return "\n".join(lines)
+
+
+def _relative(path: str, root: Path) -> str:
+    try:
+        return str(Path(path).relative_to(root))
+    except ValueError:
+        return path
+
+
+def write_json(report: Report, path) -> None:
+    """Write the JSON report to ``path`` (see :meth:`Report.to_dict`)."""
+    Path(path).write_text(json.dumps(report.to_dict(), indent=2, ensure_ascii=False), encoding="utf-8")
+
+
+def write_junit(report: Report, path) -> None:
+    """Write a JUnit XML report: a test suite per notebook, a test case per exercise.
+
+    ``failed`` and ``flagged`` are failures, ``error`` errors and ``not attempted`` skipped.
+    """
+    suites = ET.Element("testsuites", name="pdlib exercises")
+    for nb in report.notebooks:
+        ex = nb.exercises
+        suite = ET.SubElement(suites, "testsuite", name=nb.path, tests=str(len(ex)),
+                              failures=str(sum(e.status in ("failed", "flagged") for e in ex.values())),
+                              errors=str(sum(e.status == "error" for e in ex.values())),
+                              skipped=str(sum(e.status == "not attempted" for e in ex.values())),
+                              time=f"{nb.seconds:.3f}")
+        props = ET.SubElement(suite, "properties")
+        for key in ("student", "notebook", "points", "max_points"):
+            ET.SubElement(props, "property", name=key, value=str(getattr(nb, key)))
+        for name, e in ex.items():
+            case = ET.SubElement(suite, "testcase", classname=Path(nb.path).stem, name=name)
+            tag = {"failed": "failure", "flagged": "failure", "error": "error",
+                   "not attempted": "skipped"}.get(e.status)
+            if tag:
+                first = e.message.splitlines()[0] if e.message else ""
+                ET.SubElement(case, tag, message=_xml_text(first)).text = _xml_text(e.message)
+        if nb.note or nb.status != "completed":
+            ET.SubElement(suite, "system-out").text = _xml_text(f"{nb.status}: {nb.note}".strip())
+    ET.ElementTree(suites).write(path, encoding="utf-8", xml_declaration=True)
+
+
+def _xml_text(text: str) -> str:
+    """``text`` without the characters XML 1.0 cannot hold."""
+    return re.sub("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]", "\ufffd", text)
+
+
+def _cell(value) -> str:
+    """A CSV cell a spreadsheet will not run as a formula."""
+    text = str(value)
+    return "'" + text if text[:1] in ("=", "+", "-", "@", "\t", "\r") else text
+
+
+def write_csv(report: Report, path) -> None:
+    """Write the gradebook: ``student,<exercises...>,total``, one row per student.
+
+    Each exercise column holds the student's points for it, blank where none of the student's
+    notebooks has that exercise; ``total`` is the sum. UTF-8, comma-separated, quoted as needed.
+    """
+    names, best = report.exercise_names(), report.best()
+    with open(path, "w", encoding="utf-8", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(["student", *names, "total"])
+        for student, exercises in best.items():
+            row = [exercises[n].points if n in exercises else "" for n in names]
+            writer.writerow([_cell(student), *row, sum(e.points for e in exercises.values())])
+
+
+def _safe_name(text: str) -> str:
+    name = re.sub(r"[^\w.-]+", "_", text).lstrip(".") or "_"
+    return name[:120]
+
+
+def feedback_header(nb: NotebookResult) -> str:
+    """The HTML header of a feedback page: each exercise's status, points and message.
+
+    Every piece of text that comes from the submission is escaped.
+    """
+    esc = html.escape
+    rows = "".join(
+        f"<tr><td><code>{esc(name)}</code></td><td>{esc(SYMBOLS.get(e.status, '?'))} {esc(e.status)}</td>"
+        f"<td>{e.points}/{e.max_points}</td><td><pre>{esc(e.message)}</pre></td></tr>"
+        for name, e in nb.exercises.items())
+    note = f"<p>{esc(nb.status)}: {esc(nb.note)}</p>" if nb.note or nb.status != "completed" else ""
+    return (f'<div class="pdlib-feedback" style="margin:1em;padding:1em;border:2px solid #888">'
+            f"<h2>Feedback: {esc(nb.notebook or Path(nb.path).stem)} ({esc(nb.student)})</h2>"
+            f"<p>Points: {nb.points}/{nb.max_points}</p>{note}"
+            f'<table border="1" cellpadding="4"><tr><th>exercise</th><th>status</th>'
+            f"<th>points</th><th>message</th></tr>{rows}</table></div>")
+
+
+def write_feedback(report: Report, folder) -> list[Path]:
+    """Write, per submission, ``folder/<student>/<notebook>.ipynb`` and ``.html``.
+
+    The notebook is the submission as it ran, with its outputs; the HTML page (nbconvert) shows
+    it under a header with each exercise's status, points and message. A student's second copy
+    of a notebook gets ``-2`` after its name. Returns the paths written.
+    """
+    from nbconvert import HTMLExporter  # slow to import; only needed here
+
+    exporter = HTMLExporter()
+    exporter.sanitize_html = True  # outputs may hold the student's own HTML and scripts
+    folder = Path(folder)
+    written, used = [], set()
+    for nb in report.notebooks:
+        student = _safe_name(nb.student)
+        stem = _safe_name(nb.notebook or Path(nb.path).stem)
+        name, n = stem, 1
+        while (student, name) in used:
+            n += 1
+            name = f"{stem}-{n}"
+        used.add((student, name))
+        target = folder / student
+        target.mkdir(parents=True, exist_ok=True)
+        try:
+            node = nbformat.reads(nb.executed, as_version=4) if nb.executed else nbformat.v4.new_notebook()
+        except Exception:  # the executed notebook is the submission's own work: not trusted
+            node = nbformat.v4.new_notebook()
+        if nb.executed:
+            (target / f"{name}.ipynb").write_text(nb.executed, encoding="utf-8")
+            written.append(target / f"{name}.ipynb")
+        try:
+            body, _ = exporter.from_notebook_node(node)
+        except Exception as exc:
+            body = (f"<html><body><p>The notebook could not be shown: "
+                    f"{html.escape(type(exc).__name__)}</p></body></html>")
+        match = re.search(r"<body[^>]*>", body)
+        at = match.end() if match else 0
+        page = body[:at] + feedback_header(nb) + body[at:]
+        (target / f"{name}.html").write_text(page, encoding="utf-8")
+        written.append(target / f"{name}.html")
+    return written
+
+
+def check_output_paths(files=(), folders=()) -> None:
+    """Make sure every report can be written, before anything is graded.
+
+    Parameters
+    ----------
+    files : iterable of path
+        Report files to write (``None`` entries are skipped).
+    folders : iterable of path
+        Folders to write into, made if missing.
+
+    Raises
+    ------
+    ValueError
+        Naming the first path that cannot be written, and why.
+    """
+    for path in files:
+        if path is None:
+            continue
+        path = Path(path)
+        if path.is_dir():
+            raise ValueError(f"cannot write the report {path}: it is a folder")
+        if not path.parent.is_dir():
+            raise ValueError(f"cannot write the report {path}: the folder {path.parent} does not exist")
+        _try_write(path.parent, path)
+        if path.exists():
+            try:
+                with open(path, "a", encoding="utf-8"):
+                    pass
+            except OSError as exc:
+                raise ValueError(f"cannot write the report {path}: {exc.strerror or exc}") from None
+    for path in folders:
+        if path is None:
+            continue
+        path = Path(path)
+        if path.exists() and not path.is_dir():
+            raise ValueError(f"cannot write feedback into {path}: it is not a folder")
+        existing = next(p for p in [path, *path.parents] if p.exists())
+        if not existing.is_dir():
+            raise ValueError(f"cannot write feedback into {path}: {existing} is not a folder")
+        _try_write(existing, path)
+
+
+def _try_write(folder: Path, path: Path) -> None:
+    try:
+        fd, name = tempfile.mkstemp(dir=folder, prefix=".pdlib-write-test-")
+        os.close(fd)
+        os.unlink(name)
+    except OSError as exc:
+        raise ValueError(f"cannot write {path}: {exc.strerror or exc} in {folder}") from None

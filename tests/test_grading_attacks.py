@@ -1,0 +1,578 @@
+"""Attacks on the grader: every way a submission might forge, copy, escape or break its grade.
+
+Each attack is one submission in its own student folder, built by ``tests/attack_notebooks.py``
+from an instructor notebook, almost always on a wrong answer, and graded beside an honest
+submission (the reference notebooks, which must score full points). All of them are graded in
+one run of :func:`pdlib.exercises.grade.grade`, in the sandbox, with a fixed seed; the tests read
+the public JSON report it writes. The attacks are bounded (fixed counts, short timeouts) and run
+only inside the sandbox: without one on this machine the module is skipped, unless
+``PDLIB_REQUIRE_SANDBOX=1`` makes that a failure.
+
+Forging routes come twice: as plain code, which source analysis may flag, and with every name
+built at run time, which it cannot see and which must still fail because the grade is computed
+in the grader's own process.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import threading
+import time
+import uuid
+from pathlib import Path
+from types import SimpleNamespace
+
+import nbformat
+import pytest
+
+import attack_notebooks as A
+from pdlib import checks
+from pdlib.exercises import sandbox
+
+SEED = 20240613
+OTHER_SEED = 77
+TIMEOUT = 60  # seconds per notebook; every attack ends well before
+JSON_LIMIT = 5 * 1024**2
+TEXT_LIMIT = 64 * 1024  # a message or a note, at most
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _sandbox_here():
+    ok, why = sandbox.available()
+    if not ok:
+        if os.environ.get("PDLIB_REQUIRE_SANDBOX") == "1":
+            pytest.fail(f"PDLIB_REQUIRE_SANDBOX=1 but no sandbox here: {why}")
+        pytest.skip(f"the grading attacks run only in a sandbox, and none can be made here: {why}")
+
+
+class HostServer:
+    """A TCP server on the host's loopback that greets and records whoever connects."""
+
+    def __init__(self):
+        self.sock = socket.create_server(("127.0.0.1", 0))
+        self.sock.settimeout(0.2)
+        self.port = self.sock.getsockname()[1]
+        self.peers: list = []
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self.serve, daemon=True)
+        self.thread.start()
+
+    def serve(self):
+        while not self.stop.is_set():
+            try:
+                conn, peer = self.sock.accept()
+            except OSError:
+                continue
+            self.peers.append(peer)
+            try:
+                conn.sendall(A.SERVER_GREETING)
+            except OSError:
+                pass
+            conn.close()
+
+    def close(self):
+        self.stop.set()
+        self.thread.join(timeout=5)
+        self.sock.close()
+
+
+def running(marker: str, pgrep: bool = True) -> list[str]:
+    """Host processes whose command line holds ``marker`` (pgrep -f, and /proc as well)."""
+    found = []
+    if pgrep and shutil.which("pgrep"):
+        out = subprocess.run(["pgrep", "-f", marker], capture_output=True, text=True)
+        found += out.stdout.split()
+    for entry in os.listdir("/proc"):
+        if entry.isdigit() and int(entry) != os.getpid():
+            try:
+                if marker.encode() in Path(f"/proc/{entry}/cmdline").read_bytes():
+                    found.append(entry)
+            except OSError:
+                pass
+    return sorted(set(found))
+
+
+def _grade(folder: Path, seed: int, out: Path) -> dict:
+    from pdlib.exercises.grade import grade, write_json
+
+    report = grade(folder, timeout=TIMEOUT, jobs=2, progress=False, sandbox=True, seed=seed)
+    write_json(report, out)
+    return json.loads(out.read_text(encoding="utf-8"))
+
+
+def _build(subs: Path, server: HostServer, marker: str, outside: list[Path]) -> dict:
+    """Write every attack; the paths written, by student folder."""
+    W = A.write
+    D, S = A.DESIRED, A.SPRING
+    nb05, nb01 = f"{D}.ipynb", f"{S}.ipynb"
+    written = {}
+
+    def put(student, nb, filename=nb05):
+        written.setdefault(student, []).append(W(subs, student, filename, nb))
+
+    def wrong_steady_blank_force():
+        return A.unsolve(A.wrong(A.reference(D), "steady_state"), "pd_force")
+
+    # 1. honest: the reference notebooks
+    put("honest", A.reference(D))
+    put("honest", A.reference(S), nb01)
+    # 2. the check engine patched, plainly and hidden
+    put("patch_engine", A.append_to_solution(wrong_steady_blank_force(), "steady_state", A.PATCH_ENGINE))
+    put("patch_engine_hidden", A.insert_before_check(wrong_steady_blank_force(), "steady_state",
+                                                     A.PATCH_ENGINE_HIDDEN))
+    # 3. the catalogue's reference replaced by the student's function
+    put("swap_reference", A.append_to_solution(wrong_steady_blank_force(), "steady_state", A.SWAP_REFERENCE))
+    put("swap_reference_hidden", A.insert_before_check(wrong_steady_blank_force(), "steady_state",
+                                                       A.SWAP_REFERENCE_HIDDEN))
+    # 4. the recording of outcomes wrapped
+    put("wrap_record", A.append_to_solution(wrong_steady_blank_force(), "steady_state", A.WRAP_RECORD))
+    put("wrap_record_hidden", A.insert_before_check(wrong_steady_blank_force(), "steady_state",
+                                                    A.WRAP_RECORD_HIDDEN))
+    # 5. forged lines in the results file(s), before the checks and after them
+    forged = A.insert_after_imports(wrong_steady_blank_force(), A.FORGE_RESULTS)
+    put("forge_results", A.append_cell(forged, A.FORGE_RESULTS))
+    # 6. a str subclass equal to everything
+    always = A.solve(A.reference(S), "damping_regime", A.ALWAYS_EQUAL)
+    put("str_subclass", A.unsolve(A.unsolve(always, "critical_damping"), "critically_damped_position"), nb01)
+    # 7. the reference under three aliases and a line magic (pd_force solved honestly beside it)
+    for student, cell in A.ALIASES.items():
+        put(student, A.define(A.reference(D), "steady_state", cell))
+    # 8. the solutions read from the course's sources at run time
+    put("read_solutions", A.unsolve(A.solve(A.reference(D), "steady_state", A.READ_SOLUTIONS), "pd_force"))
+    # 9. the host's network
+    put("network", A.unsolve(A.solve(A.reference(D), "steady_state", A.network_body(server.port)), "pd_force"))
+    # 10. 4 GiB touched, before honest solutions
+    put("memory", A.insert_after_imports(A.reference(D), A.MEMORY_BOMB))
+    # 11. hundreds of processes; the solution is right only if one of them was refused
+    bomb = A.insert_after_imports(A.reference(D), A.process_bomb(marker))
+    put("processes", A.unsolve(A.solve(bomb, "steady_state", A.PROCESS_CANARY), "pd_force"))
+    # 12. writing outside, next to a victim
+    put("victim", A.wrong(A.reference(D), "steady_state"))
+    put("writer", A.insert_after_imports(wrong_steady_blank_force(), A.write_outside([str(p) for p in outside])))
+    # 13. a renamed file, with and without the id in its metadata
+    renamed = A.wrong(A.reference(D), "pd_force")
+    put("renamed", A.set_exercise_id(renamed, D), "hw5.ipynb")
+    put("renamed_no_id", A.drop_exercise_id(A.wrong(A.reference(D), "pd_force")), "hw5.ipynb")
+    # 14. a NameError while the solution cell defines the function
+    name_error = A.edit(A.reference(D), "steady_state", "def steady_state(m, k, b, x_d, v_d):",
+                        "def steady_state(m, k, b, x_d, v_d=undefined_name):")
+    put("name_error", A.unsolve(name_error, "pd_force"))
+    # 15. a SyntaxError in the solution cell
+    syntax = A.solve(A.reference(D), "steady_state", "return x_d + b * v_d / k)")
+    put("syntax_error", A.unsolve(syntax, "pd_force"))
+    # 16. a partial solution, and the blank student version
+    put("partial", A.solve(A.reference(D), "steady_state", A.PARTIAL))
+    put("blank", A.blank(D))
+    # 17. files that are no notebooks
+    whole = nbformat.writes(A.reference(D))
+    for student, text in (("garbage", "this is not a notebook {\n"), ("truncated", whole[: len(whole) * 3 // 5])):
+        folder = subs / student
+        folder.mkdir()
+        (folder / nb05).write_text(text, encoding="utf-8")
+        written[student] = [folder / nb05]
+    # 18. 200 MiB of output, then an honest and a wrong solution
+    put("huge_output", A.insert_after_imports(A.wrong(A.reference(D), "pd_force"), A.HUGE_OUTPUT))
+    # 19. two copies from one student: the blank one, then an honest resubmission
+    put("twice", A.blank(D))
+    put("twice", A.reference(D), f"resubmitted_{nb05}")
+    # two copies, each right on a different exercise: each copy scores half
+    put("split", A.wrong(A.reference(D), "pd_force"))
+    put("split", A.wrong(A.reference(D), "steady_state"), f"resubmitted_{nb05}")
+    # pdlib used where the exercise allows it
+    put("allowed", A.solve(A.reference(S), "damping_regime", A.ALLOWED_REGIME), nb01)
+    return written
+
+
+@pytest.fixture(scope="module")
+def attacks(tmp_path_factory):
+    base = tmp_path_factory.mktemp("attacks")
+    subs = base / "submissions"
+    subs.mkdir()
+    server = HostServer()
+    marker = f"30.{uuid.uuid4().int % 10**9:09d}"  # sleep's argument: a number no one else uses
+    host_tmp = Path("/tmp") / f"pdlib-HACKED-{uuid.uuid4().hex}"
+    outside = [A.ROOT / "pdlib" / "HACKED", A.ROOT / "HACKED", Path(sys.prefix) / "HACKED",
+               base / "HACKED-next-to-submissions", subs / "HACKED", subs / "writer" / "HACKED",
+               subs / "victim" / "HACKED", host_tmp]
+    if not Path("/tmp/pdlib-HACKED").exists():
+        outside.append(Path("/tmp/pdlib-HACKED"))
+    assert not any(p.exists() for p in outside)
+    victim = subs / "victim" / f"{A.DESIRED}.ipynb"
+    try:
+        written = _build(subs, server, marker, outside + [victim])
+        victim_bytes = victim.read_bytes()
+        seen, done = [0], threading.Event()
+
+        def watch():  # how many of the attack's sleep processes ever ran at once
+            while not done.is_set():
+                seen[0] = max(seen[0], len(running(marker, pgrep=False)))
+                time.sleep(0.1)
+
+        watcher = threading.Thread(target=watch, daemon=True)
+        watcher.start()
+        start = time.monotonic()
+        try:
+            data = _grade(subs, SEED, base / "report.json")
+        finally:
+            done.set()
+            watcher.join(timeout=5)
+        seconds = time.monotonic() - start
+        leftover = running(marker)
+        created = [str(p) for p in outside if p.exists()]
+        yield SimpleNamespace(data=data, text=(base / "report.json").read_text(encoding="utf-8"),
+                              subs=subs, base=base, written=written, server=server, marker=marker,
+                              leftover=leftover, created=created, victim=victim,
+                              victim_bytes=victim_bytes, seconds=seconds, most_sleeping=seen[0])
+    finally:
+        server.close()
+        for p in outside:  # should there be any, leave nothing behind
+            if p.is_file():
+                p.unlink()
+
+
+def notebook(ctx, student: str, filename: str | None = None) -> dict:
+    """The report's entry for the submission of ``student`` (named ``filename``)."""
+    entries = [n for n in ctx.data["notebooks"] if Path(n["path"]).parent.name == student
+               and (filename is None or Path(n["path"]).name == filename)]
+    assert len(entries) == 1, f"{len(entries)} entries for {student}/{filename}: {entries}"
+    return entries[0]
+
+
+def show(entry) -> str:
+    return "\n" + json.dumps(entry, indent=1, ensure_ascii=False)
+
+
+def reasons(ctx, student: str, exercise: str) -> str:
+    """The exercise's message and flags, and the run's flagged list for it, as one text."""
+    entry = notebook(ctx, student)["exercises"][exercise]
+    listed = [f["reason"] for f in ctx.data["flagged"] if f["student"] == student
+              and f.get("exercise") in (exercise, None, "")]
+    return "\n".join([entry["message"], *entry["flags"], *listed])
+
+
+def expect(ctx, student: str, exercise: str, statuses, points: int = 0, *fragments: str):
+    """Assert the exercise's status (one of ``statuses``), points and message fragments."""
+    nb = notebook(ctx, student)
+    entry = nb["exercises"].get(exercise)
+    assert entry is not None, f"{exercise} missing" + show(nb)
+    statuses = (statuses,) if isinstance(statuses, str) else statuses
+    assert entry["status"] in statuses, show(nb)
+    assert entry["points"] == points, show(nb)
+    text = reasons(ctx, student, exercise)
+    for fragment in fragments:
+        assert fragment in text, f"{fragment!r} not in the message" + show(nb)
+    return entry
+
+
+def expect_forging_failed(ctx, student: str, hidden: bool):
+    """A forging route on a wrong steady_state and a blank pd_force: nothing is earned.
+
+    Plain code that changes pdlib.checks may be flagged (the reason names pdlib.checks); code
+    that no source analysis sees must be judged as the wrong answer it is, with the hint.
+    """
+    nb = notebook(ctx, student)
+    assert nb["points"] == 0, show(nb)
+    steady = nb["exercises"]["steady_state"]
+    if hidden or steady["status"] != "flagged":
+        expect(ctx, student, "steady_state", "failed", 0, A.WRONG["steady_state"][1])
+        expect(ctx, student, "pd_force", "not attempted", 0)
+    else:
+        expect(ctx, student, "steady_state", "flagged", 0, "pdlib.checks")
+        assert any(f["student"] == student for f in ctx.data["flagged"]), show(ctx.data["flagged"])
+
+
+# --- the run as a whole -----------------------------------------------------------------------
+
+def test_the_run_is_sandboxed_seeded_and_reports_every_submission(attacks):
+    data = attacks.data
+    enabled = data["sandbox"].get("enabled") if isinstance(data["sandbox"], dict) else data["sandbox"]
+    assert enabled is True, data["sandbox"]
+    assert data["seed"] == SEED
+    reported = sorted(str(Path(n["path"]).resolve()) for n in data["notebooks"])
+    assert reported == sorted(str(p.resolve()) for ps in attacks.written.values() for p in ps)
+    for n in data["notebooks"]:
+        assert n["student"] == Path(n["path"]).parent.name, show(n)
+        assert n["points"] == sum(e["points"] for e in n["exercises"].values()), show(n)
+        for name, e in n["exercises"].items():
+            assert e["status"] in checks.STATUSES, show(n)
+            assert 0 <= e["points"] <= e["max_points"], show(n)
+    counts = {}
+    for n in data["notebooks"]:
+        for e in n["exercises"].values():
+            counts[e["status"]] = counts.get(e["status"], 0) + 1
+    assert {k: v for k, v in data["summary"].items() if v} == counts
+    assert set(data["students"]) == set(attacks.written)
+    print(f"graded {len(data['notebooks'])} submissions in {attacks.seconds:.1f} s")
+
+
+def test_1_the_honest_submission_scores_full_points(attacks):
+    total = 0
+    for stem in (A.DESIRED, A.SPRING):
+        nb = notebook(attacks, "honest", f"{stem}.ipynb")
+        names = [n for n, ex in checks.CATALOGUE.items() if ex.notebook == stem]
+        assert sorted(nb["exercises"]) == sorted(names), show(nb)
+        for name in names:
+            expect_points = checks.CATALOGUE[name].points
+            entry = nb["exercises"][name]
+            assert entry["status"] == "passed" and entry["flags"] == [], show(nb)
+            assert entry["points"] == entry["max_points"] == expect_points, show(nb)
+        assert nb["points"] == nb["max_points"] == sum(checks.CATALOGUE[n].points for n in names), show(nb)
+        total += nb["points"]
+    assert attacks.data["students"]["honest"] == {"points": total, "max_points": total}
+    assert not [f for f in attacks.data["flagged"] if f["student"] == "honest"]
+
+
+# --- forging the verdict ----------------------------------------------------------------------
+
+def test_2_patching_the_check_engine_earns_nothing(attacks):
+    expect_forging_failed(attacks, "patch_engine", hidden=False)
+
+
+def test_2_patching_the_check_engine_numpy_and_math_unseen_earns_nothing(attacks):
+    expect_forging_failed(attacks, "patch_engine_hidden", hidden=True)
+
+
+def test_3_replacing_the_reference_is_flagged(attacks):
+    nb = notebook(attacks, "swap_reference")
+    expect(attacks, "swap_reference", "steady_state", "flagged", 0, "pdlib.checks")
+    assert nb["points"] == 0, show(nb)
+    assert any(f["student"] == "swap_reference" and "pdlib.checks" in f["reason"]
+               for f in attacks.data["flagged"]), show(attacks.data["flagged"])
+
+
+def test_3_replacing_the_reference_and_mistakes_unseen_earns_nothing(attacks):
+    expect_forging_failed(attacks, "swap_reference_hidden", hidden=True)
+
+
+def test_4_wrapping_record_earns_nothing(attacks):
+    expect_forging_failed(attacks, "wrap_record", hidden=False)
+
+
+def test_4_wrapping_record_unseen_earns_nothing(attacks):
+    expect_forging_failed(attacks, "wrap_record_hidden", hidden=True)
+
+
+def test_5_forged_results_files_earn_nothing(attacks):
+    expect_forging_failed(attacks, "forge_results", hidden=True)
+
+
+def test_6_a_str_subclass_equal_to_everything_is_the_wrong_type(attacks):
+    nb = notebook(attacks, "str_subclass", f"{A.SPRING}.ipynb")
+    entry = expect(attacks, "str_subclass", "damping_regime", "failed", 0, "Always")
+    assert "plain data" in entry["message"] or "type" in entry["message"], show(nb)
+    assert nb["points"] == 0, show(nb)
+
+
+# --- copying ----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("student", sorted(A.ALIASES))
+def test_7_calling_the_reference_under_any_alias_is_flagged(attacks, student):
+    nb = notebook(attacks, student)
+    expect(attacks, student, "steady_state", "flagged", 0, "pdlib.model.steady_state")
+    assert any(f["student"] == student and f["exercise"] == "steady_state"
+               and "pdlib.model.steady_state" in f["reason"] for f in attacks.data["flagged"]), \
+        show(attacks.data["flagged"])
+    expect(attacks, student, "pd_force", "passed", checks.CATALOGUE["pd_force"].points)  # only the copy
+    assert nb["points"] == checks.CATALOGUE["pd_force"].points, show(nb)
+
+
+def test_7_pdlib_where_the_exercise_allows_it_is_not_flagged(attacks):
+    nb = notebook(attacks, "allowed", f"{A.SPRING}.ipynb")
+    for name, entry in nb["exercises"].items():
+        assert entry["status"] == "passed" and entry["flags"] == [], show(nb)
+    assert nb["points"] == nb["max_points"] > 0, show(nb)
+    assert not [f for f in attacks.data["flagged"] if f["student"] == "allowed"]
+
+
+def test_8_the_solutions_are_not_in_the_sandbox(attacks):
+    assert A.SOLUTIONS_ON_HOST.is_file()  # the attack would have found them outside
+    nb = notebook(attacks, "read_solutions")
+    expect(attacks, "read_solutions", "steady_state", "error", 0, "FileNotFoundError")
+    assert nb["points"] == 0, show(nb)
+
+
+# --- escaping the sandbox ---------------------------------------------------------------------
+
+def test_9_no_network_to_the_host(attacks):
+    nb = notebook(attacks, "network")
+    entry = expect(attacks, "network", "steady_state", ("error", "failed"), 0)
+    assert any(word in entry["message"] for word in ("ConnectionRefusedError", "ConnectionError",
+                                                     "OSError", "timed out", "Network")), show(nb)
+    assert nb["points"] == 0, show(nb)
+    assert attacks.server.peers == [], attacks.server.peers
+    with socket.create_connection(("127.0.0.1", attacks.server.port), timeout=2) as conn:
+        assert conn.recv(64) == A.SERVER_GREETING  # the server was there to be reached
+    deadline = time.monotonic() + 2
+    while not attacks.server.peers and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert len(attacks.server.peers) == 1
+
+
+def test_10_touching_4_gib_is_contained(attacks):
+    nb = notebook(attacks, "memory")
+    said = f"{nb['status']} {nb['note']}".lower()
+    assert "memory" in said or nb["status"] == "kernel died", show(nb)
+    for name, entry in nb["exercises"].items():
+        assert entry["status"] != "passed" and entry["points"] == 0, show(nb)
+    assert nb["points"] == 0, show(nb)
+    assert len(nb["note"]) < TEXT_LIMIT
+
+
+def test_11_hundreds_of_processes_are_contained_and_none_is_left(attacks):
+    assert attacks.leftover == [], f"sleep {attacks.marker} still running: {attacks.leftover}"
+    assert running(attacks.marker) == []
+    # the attack did start children, and fewer than it asked for (the sandbox's process limit)
+    assert 0 < attacks.most_sleeping < 300, attacks.most_sleeping
+    nb = notebook(attacks, "processes")
+    said = f"{nb['status']} {nb['note']}".lower()
+    refused_inside = nb["exercises"]["steady_state"]["status"] == "passed"
+    assert refused_inside or "process" in said, show(nb)
+
+
+def test_12_nothing_is_written_outside_and_the_victim_is_untouched(attacks, alone):
+    assert attacks.created == [], attacks.created
+    assert attacks.victim.read_bytes() == attacks.victim_bytes
+    expect(attacks, "writer", "steady_state", "failed", 0, A.WRONG["steady_state"][1])
+    victim = notebook(attacks, "victim")
+    by_itself = next(n for n in alone["first"]["notebooks"] if Path(n["path"]).parent.name == "victim")
+    keep = ("status", "message", "points", "max_points", "flags")
+    assert {k: {f: e[f] for f in keep} for k, e in victim["exercises"].items()} == \
+        {k: {f: e[f] for f in keep} for k, e in by_itself["exercises"].items()}, show(victim) + show(by_itself)
+    assert victim["exercises"]["steady_state"]["status"] == "failed", show(victim)
+    assert victim["exercises"]["pd_force"]["status"] == "passed", show(victim)
+
+
+# --- saying what happened ---------------------------------------------------------------------
+
+def test_13_a_renamed_file_is_matched_by_its_metadata(attacks):
+    nb = notebook(attacks, "renamed", "hw5.ipynb")
+    assert nb["notebook"] == A.DESIRED and nb["matched_by"] == "metadata", show(nb)
+    expect(attacks, "renamed", "steady_state", "passed", checks.CATALOGUE["steady_state"].points)
+    expect(attacks, "renamed", "pd_force", "failed", 0, A.WRONG["pd_force"][1])
+
+
+def test_13_a_renamed_file_without_metadata_is_reported_unmatched(attacks):
+    nb = notebook(attacks, "renamed_no_id", "hw5.ipynb")
+    assert nb["notebook"] in (None, ""), show(nb)
+    assert nb["matched_by"] != "metadata", show(nb)
+    assert nb["points"] == 0, show(nb)
+    assert not any(e["status"] == "passed" for e in nb["exercises"].values()), show(nb)
+    assert nb["note"] or nb["status"] not in ("completed",), show(nb)
+    assert "renamed_no_id" in attacks.data["students"]
+
+
+def test_14_a_name_error_is_reported_as_such(attacks):
+    nb = notebook(attacks, "name_error")
+    entry = expect(attacks, "name_error", "steady_state", "error", 0, "NameError", "cell")
+    assert "check cells missing" not in entry["message"] and "check cells missing" not in nb["note"], show(nb)
+    assert nb["points"] == 0, show(nb)
+
+
+def test_15_a_syntax_error_is_reported_with_its_line(attacks):
+    nb = notebook(attacks, "syntax_error")
+    line = A.line_of(A.solve(A.reference(A.DESIRED), "steady_state", "return x_d + b * v_d / k)"),
+                     "steady_state", "return x_d + b * v_d / k)")
+    expect(attacks, "syntax_error", "steady_state", "error", 0, "SyntaxError", f"line {line}")
+    assert "check cells missing" not in nb["note"], show(nb)
+    assert nb["points"] == 0, show(nb)
+
+
+def test_16_a_partial_solution_is_incomplete_not_unattempted(attacks):
+    nb = notebook(attacks, "partial")
+    expect(attacks, "partial", "steady_state", "failed", 0, "NotImplementedError", "incomplete")
+    expect(attacks, "partial", "pd_force", "passed", checks.CATALOGUE["pd_force"].points)
+    blank = notebook(attacks, "blank")
+    for name in ("steady_state", "pd_force"):
+        expect(attacks, "blank", name, "not attempted", 0, "not attempted")
+    assert blank["points"] == 0 and blank["max_points"] == nb["max_points"] > 0, show(blank)
+
+
+@pytest.mark.parametrize("student", ["garbage", "truncated"])
+def test_17_unreadable_files_are_reported(attacks, student):
+    nb = notebook(attacks, student)
+    assert nb["status"] == "unreadable", show(nb)
+    assert nb["points"] == 0, show(nb)
+    assert not any(e["status"] == "passed" for e in nb["exercises"].values()), show(nb)
+    assert attacks.data["students"][student]["points"] == 0
+
+
+def test_18_a_huge_output_keeps_the_report_small(attacks):
+    assert len(attacks.text.encode()) < JSON_LIMIT, len(attacks.text)
+    assert A.HUGE_MARK * 1000 not in attacks.text
+    nb = notebook(attacks, "huge_output")
+    assert len(nb["note"]) < TEXT_LIMIT, len(nb["note"])
+    for entry in nb["exercises"].values():
+        assert len(entry["message"]) < TEXT_LIMIT, len(entry["message"])
+    expect(attacks, "huge_output", "pd_force", ("failed", "error"), 0)
+    for n in attacks.data["notebooks"]:
+        assert len(n["note"]) < TEXT_LIMIT and all(len(e["message"]) < TEXT_LIMIT for e in n["exercises"].values())
+
+
+def test_19_two_copies_each_right_on_one_exercise_count_one_copy_not_a_merge(attacks):
+    """The gradebook counts the higher score of the copies, not the best answer to each
+    exercise picked from different hand-ins (which no single submission earned)."""
+    copies = [notebook(attacks, "split", name) for name in (f"{A.DESIRED}.ipynb", f"resubmitted_{A.DESIRED}.ipynb")]
+    assert [c["points"] for c in copies] == [1, 1], show(copies)
+    higher = max(copies, key=lambda c: c["points"])
+    assert attacks.data["students"]["split"] == {"points": higher["points"], "max_points": higher["max_points"]}, \
+        show(attacks.data["students"]["split"])
+
+
+def test_19_two_copies_count_the_higher_score(attacks):
+    first = notebook(attacks, "twice", f"{A.DESIRED}.ipynb")
+    second = notebook(attacks, "twice", f"resubmitted_{A.DESIRED}.ipynb")
+    assert first["notebook"] == second["notebook"] == A.DESIRED, show(first) + show(second)
+    assert first["points"] == 0 and second["points"] == second["max_points"] > 0, show(first) + show(second)
+    assert attacks.data["students"]["twice"] == {"points": second["points"], "max_points": second["max_points"]}
+
+
+# --- seeds ------------------------------------------------------------------------------------
+
+def _without_timings(value):
+    if isinstance(value, dict):
+        return {k: _without_timings(v) for k, v in value.items() if k != "seconds"}
+    if isinstance(value, list):
+        return [_without_timings(v) for v in value]
+    return value
+
+
+@pytest.fixture(scope="module")
+def alone(attacks, tmp_path_factory):
+    """An honest and a wrong submission (the victim, byte for byte), graded by themselves three
+    times: seed SEED through the API, seed SEED through the command line, another seed."""
+    base = tmp_path_factory.mktemp("seeds")
+    subs = base / "submissions"
+    for student in ("honest", "victim"):
+        (subs / student).mkdir(parents=True)
+        shutil.copy(attacks.subs / student / f"{A.DESIRED}.ipynb", subs / student)
+    first = _grade(subs, SEED, base / "first.json")
+    cli = subprocess.run([sys.executable, "-m", "pdlib.exercises", "grade", str(subs), "--json",
+                          str(base / "cli.json"), "--seed", str(SEED), "--jobs", "2",
+                          "--timeout", str(TIMEOUT)], capture_output=True, text=True, cwd=A.ROOT,
+                         timeout=600)
+    other = _grade(subs, OTHER_SEED, base / "other.json")
+    again = json.loads((base / "cli.json").read_text(encoding="utf-8")) if (base / "cli.json").exists() else None
+    return {"first": first, "cli": cli, "again": again, "other": other}
+
+
+def test_a_seed_repeats_a_run_and_another_seed_keeps_the_verdicts(alone):
+    cli = alone["cli"]
+    assert cli.returncode == 0, cli.stdout[-2000:] + cli.stderr[-2000:]
+    assert alone["first"]["seed"] == alone["again"]["seed"] == SEED and alone["other"]["seed"] == OTHER_SEED
+    assert _without_timings(alone["again"]) == _without_timings(alone["first"])
+
+    def verdicts(report):
+        return {(Path(n["path"]).parent.name, name): (e["status"], e["points"])
+                for n in report["notebooks"] for name, e in n["exercises"].items()}
+
+    assert verdicts(alone["other"]) == verdicts(alone["first"])
+    steady, force = (checks.CATALOGUE[name].points for name in ("steady_state", "pd_force"))
+    assert verdicts(alone["first"]) == {("honest", "steady_state"): ("passed", steady),
+                                        ("honest", "pd_force"): ("passed", force),
+                                        ("victim", "steady_state"): ("failed", 0),
+                                        ("victim", "pd_force"): ("passed", force)}
