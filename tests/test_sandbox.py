@@ -337,3 +337,12 @@ def test_without_bubblewrap_the_reason_says_what_to_install(workdir, monkeypatch
         monkeypatch.undo()
         sandbox._plan.cache_clear()
     assert available()[0]
+
+
+def test_an_environment_under_tmp_stays_visible_behind_the_private_tmp():
+    """A checkout (and its .venv) under /tmp is bound after the private /tmp, not hidden by it."""
+    argv = sandbox._bwrap_argv("bwrap", Path("/tmp/pdlib-grade-x"), sandbox.Limits())
+    tmpfs = argv.index("/tmp", argv.index("--tmpfs", argv.index("/dev/shm")))
+    binds = [i for i, a in enumerate(argv) if a == "--ro-bind" and argv[i + 2] == os.path.abspath(sys.prefix)]
+    assert binds and all(i > tmpfs for i in binds)
+    assert argv.index("--bind") > tmpfs

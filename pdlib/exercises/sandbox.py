@@ -417,11 +417,13 @@ def _bwrap_argv(bwrap: str, workdir: Path, limits: Limits) -> list[str]:
             argv += ["--ro-bind", str(path), str(path)]
     for name in ETC:
         argv += ["--ro-bind-try", f"/etc/{name}", f"/etc/{name}"]
+    size = str(limits.memory_bytes)
+    argv += ["--proc", "/proc", "--dev", "/dev", "--size", size, "--tmpfs", "/dev/shm",
+             "--size", size, "--tmpfs", "/tmp"]
+    # after the private /tmp, so that a Python environment or a checkout under /tmp stays visible
     for source, dest in _python_paths():
         argv += ["--ro-bind", source, dest]
-    size = str(limits.memory_bytes)
-    return argv + ["--proc", "/proc", "--dev", "/dev", "--size", size, "--tmpfs", "/dev/shm",
-                   "--size", size, "--tmpfs", "/tmp", "--bind", str(workdir), str(workdir),
+    return argv + ["--bind", str(workdir), str(workdir),
                    "--remount-ro", "/dev", "--remount-ro", "/", "--chdir", str(workdir), "--"]
 
 
