@@ -17,9 +17,12 @@ parts:
   - caption: Exercises
     chapters:
       - file: exercises/01_spring_mass_exercises
+      - file: exercises/02_nonzero_target_exercises
       - file: exercises/03_end_condition_exercises
+      - file: exercises/04_arrival_time_exercises
       - file: exercises/05_desired_velocity_exercises
       - file: exercises/06_discrete_simulation_exercises
+      - file: exercises/07_tracking_exercises
       - file: exercises/08_boundary_value_exercises
       - file: exercises/09_articulated_exercises
   - caption: Back matter

@@ -23,6 +23,10 @@ the moment after which the particle never again leaves the band of half-width
 For a particle with a desired velocity :math:`v_d` the motion is that of a particle with target
 :func:`pdlib.steady_state` and no desired velocity, so its settling time about its resting point
 is ``time_to_within(eps, x0, v0, m, k, b, x_d=steady_state(m, k, b, x_d, v_d))``.
+
+:func:`crossing_time` answers the other question of Misconception I: not when the particle
+settles, but whether and when it first passes through its target. It is a closed form in every
+regime, with no root solve.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ from scipy.optimize import elementwise
 
 from . import _validate
 from .analytic import flow, modes
+from .model import CRITICAL_RTOL, critical_damping_unchecked
 
 #: Upper bound on the doublings used to bracket the last crossing when no later velocity zero
 #: bounds it (each doubling doubles the time span; far fewer than this are ever needed).
@@ -233,4 +238,93 @@ def _decaying(eps, e0, v0, m, k, b):
     return out
 
 
-__all__ = ["time_to_within"]
+def crossing_time(x0, v0, m, k, b, x_d=0.0):
+    """The first time ``t > 0`` at which the particle is at its target, ``x(t) = x_d``.
+
+    With the error :math:`e = x - x_d` flipped so that it starts on the positive side,
+    :math:`a = |e_0|` and :math:`w` the velocity in that frame (:math:`w < 0` heads for the
+    target), the closed forms are
+
+    - underdamped and undamped, :math:`\\omega_d = \\sqrt{k/m - \\sigma^2}`: it always crosses, at
+      :math:`t = \\operatorname{atan2}(a\\,\\omega_d,\\ \\sigma a - w) / \\omega_d`;
+    - critically damped, :math:`e = e^{\\sigma t}(a + (w - \\sigma a) t)`: at
+      :math:`t = a / (\\sigma a - w)` when that is positive;
+    - overdamped, modes :math:`s_\\pm = \\sigma \\pm \\delta`: only when :math:`w < s_- a` (faster
+      than the *fast* mode), at :math:`e^{2\\delta t} = (w - s_+ a) / (w - s_- a)`;
+    - no spring: the damper carries the particle to :math:`a + m w / b`, so it crosses when
+      :math:`m w + b a < 0`, at :math:`t = -(m/b) \\ln(1 + b a / (m w))` (:math:`-a / w` with
+      no damper either).
+
+    Here :math:`\\sigma = -b/(2m)` and :math:`\\delta = \\sqrt{\\sigma^2 - k/m}`. As :func:`pdlib.regime`
+    does, damping within relative :data:`pdlib.model.CRITICAL_RTOL` of :math:`2\\sqrt{km}`
+    counts as critical. Vectorized: all arguments broadcast together.
+
+    Parameters
+    ----------
+    x0, v0 : array_like
+        Initial position and velocity.
+    m, k, b : array_like
+        Mass (> 0), stiffness (>= 0) and damping (>= 0).
+    x_d : array_like, optional
+        Constant target position (default 0).
+
+    Returns
+    -------
+    ndarray or float
+        The time (s) of the first crossing; ``inf`` where the particle never reaches ``x_d``.
+        A particle that starts on the target (``x0 == x_d``) is there again at its first
+        return (``inf`` if it never returns), or at once (``0``) if it starts there at rest.
+
+    Raises
+    ------
+    ValueError
+        For m <= 0, k < 0, b < 0, NaN or infinite arguments, or shapes that do not broadcast.
+
+    Examples
+    --------
+    Released from rest, the undamped spring is at its target after a quarter period; the
+    critically damped particle never gets there, unless it is thrown at it fast enough:
+
+    >>> import numpy as np
+    >>> bool(np.isclose(crossing_time(1.0, 0.0, m=1.0, k=1.0, b=0.0), np.pi / 2))
+    True
+    >>> crossing_time(1.0, 0.0, m=1.0, k=4.0, b=4.0)
+    inf
+    >>> crossing_time(1.0, -3.0, m=1.0, k=4.0, b=4.0)  # e = e^{-2t} (1 - t)
+    1.0
+    """
+    x0 = _validate.real_array("x0", x0)
+    v0 = _validate.real_array("v0", v0)
+    m, k, b = _validate.particle(m, k, b)
+    x_d = _validate.real_array("x_d", x_d)
+    x0, v0, m, k, b, x_d = _validate.broadcast(x0=x0, v0=v0, m=m, k=k, b=b, x_d=x_d)
+    shape = x0.shape
+    e0, v0, m, k, b = (np.asarray(a, dtype=float).reshape(-1) for a in (x0 - x_d, v0, m, k, b))
+    return _validate.unwrap(_crossing_time(e0, v0, m, k, b).reshape(shape))
+
+
+def _crossing_time(e0, v0, m, k, b):
+    """:func:`crossing_time` on flat float arrays, in error coordinates."""
+    side = np.where(e0 != 0, np.sign(e0), np.sign(v0))  # on the target: flipped to leave it upwards
+    a, w = np.abs(e0), side * v0
+    md = modes(m, k, b)
+    sigma, d2 = md.sigma, md.d2
+    bc = critical_damping_unchecked(m, k)
+    spring = k > 0
+    critical = spring & (np.abs(b - bc) <= CRITICAL_RTOL * bc)  # the rule of pdlib.regime
+    under = spring & ~critical & (d2 < 0)
+    over = spring & ~critical & (d2 > 0)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        wd = np.sqrt(np.where(under, -d2, 1.0))
+        t_under = np.arctan2(a * wd, sigma * a - w) / wd
+        t_critical = a / (sigma * a - w)
+        delta = np.sqrt(np.where(over, d2, 1.0))
+        # ln((w - slow a) / (w - fast a)) with slow - fast = 2 delta, exact as delta -> 0
+        t_over = np.log1p(2.0 * delta * a / (md.fast * a - w)) / (2.0 * delta)
+        t_free = np.where(b > 0, -(m / b) * np.log1p(b * a / (m * w)), -a / w)
+        t = np.select([under, critical, over], [t_under, t_critical, t_over], t_free)
+    t = np.where(t > 0, t, np.inf)  # NaN, negative or zero roots: no crossing after t = 0
+    return np.where((e0 == 0) & (v0 == 0), 0.0, t)
+
+
+__all__ = ["crossing_time", "time_to_within"]

@@ -7,7 +7,8 @@ equal to one with distinct eigenvalues, the undamped oscillation that neither gr
 decays). In units of the natural frequency, ``M`` depends only on the dimensionless step
 :math:`h\\omega` and the damping ratio :math:`\\zeta` (:func:`dimensionless_matrix`);
 :func:`stability_limit` gives the largest stable :math:`h\\omega` for each method,
-:func:`max_stiffness` turns it into the stiffest spring a time step can carry, and
+:func:`max_stiffness` turns it into the stiffest spring a time step can carry,
+:func:`max_time_step` into the longest step a particle can take, and
 :func:`effective_damping` reads off the damping ratio the method actually simulates.
 :func:`pdlib.simulate` warns with these same functions.
 """
@@ -322,6 +323,40 @@ def max_stiffness(method: str, zeta: ArrayLike, dt: ArrayLike, m: ArrayLike = 1.
     return _validate.unwrap(m * (_limit(method, zeta) / dt) ** 2)
 
 
+def max_time_step(method: str, m: ArrayLike, k: ArrayLike, b: ArrayLike):
+    """The longest time step at which ``method`` keeps the particle bounded.
+
+    From ``dt * omega_0 < stability_limit(method, zeta)`` with ``omega_0 = sqrt(k/m)`` and
+    ``zeta = b / (2 sqrt(k m))``. Damping shrinks the step of semi-implicit Euler,
+    ``2 (sqrt(zeta^2 + 1) - zeta) / omega_0``, below the undamped ``2 / omega_0``.
+
+    Parameters
+    ----------
+    method : str
+        One of :data:`pdlib.METHODS`.
+    m, k, b : array_like
+        Mass (> 0), stiffness (> 0) and damping (>= 0); broadcast together.
+
+    Returns
+    -------
+    ndarray or float
+        The step (s): steps at or beyond it grow without bound; ``inf`` for the exact map.
+
+    Examples
+    --------
+    >>> max_time_step("semi_implicit_euler", 1.0, 4.0, 0.0)  # 2 / omega_0
+    1.0
+    >>> round(max_time_step("semi_implicit_euler", 1.0, 1.0, 2.0), 12)  # 2 (sqrt(2) - 1)
+    0.828427124746
+    """
+    method = check_method(method)
+    m = _validate.positive("m", m)
+    k = _validate.positive("k", k)
+    b = _validate.nonnegative("b", b)
+    m, k, b = _validate.broadcast(m=m, k=k, b=b)
+    return _validate.unwrap(_limit(method, damping_ratio_unchecked(m, k, b)) / np.sqrt(k / m))
+
+
 def stable_pd_max_stiffness(m: ArrayLike, b: ArrayLike, dt: ArrayLike):
     """Stiffest spring stable PD can step at ``dt`` with the damping gain ``b`` held fixed.
 
@@ -469,5 +504,5 @@ def instability_message(method, m, k, b, dt, unstable):
 
 __all__ = ["METHODS", "RADIUS_TOL", "is_stable_unchecked", "update_matrix", "spectral_radius", "dimensionless_matrix",
            "dimensionless_radius", "stable_region", "stability_limit", "numeric_limit",
-           "max_stiffness", "stable_pd_max_stiffness", "EffectiveOscillator", "effective_damping",
+           "max_stiffness", "max_time_step", "stable_pd_max_stiffness", "EffectiveOscillator", "effective_damping",
            "is_stable", "instability_message"]

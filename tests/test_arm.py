@@ -585,3 +585,29 @@ def test_the_public_kernels_agree_with_the_validated_methods():
                                   HUMAN.forward_dynamics(q, qd, tau))
     np.testing.assert_array_equal(HUMAN.inverse_dynamics_unchecked(q, qd, tau),
                                   HUMAN.inverse_dynamics(q, qd, tau))
+
+
+def test_inertia_scaled_gains_give_the_particle_its_frequency_and_damping_ratio():
+    rng = np.random.default_rng(12)
+    inertia, zeta, omega = rng.uniform(0.01, 5, 30), rng.uniform(0, 3, 30), rng.uniform(0.5, 40, 30)
+    k, b = pa.inertia_scaled_gains(inertia, zeta, omega)
+    np.testing.assert_allclose(pdlib.natural_frequency(inertia, k), omega, rtol=1e-14)
+    np.testing.assert_allclose(pdlib.damping_ratio(inertia, k, b), zeta, rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(b, 2 * zeta * omega * inertia, rtol=1e-14)
+    one = pa.inertia_scaled_gains(2.0, 0.5, 3.0)
+    assert one == (18.0, 6.0) and all(isinstance(g, float) for g in one)
+    with pytest.raises(ValueError, match="inertia must be > 0"):
+        pa.inertia_scaled_gains(0.0, 1.0, 1.0)
+    with pytest.raises(ValueError, match="omega must be > 0"):
+        pa.inertia_scaled_gains(1.0, 1.0, 0.0)
+
+
+def test_joint_gains_are_the_inertia_scaled_gains_of_the_diagonal_inertias():
+    q = np.array([0.3, -1.1])
+    inertia = np.diagonal(HUMAN.mass_matrix(q))
+    for omega, zeta in ((4.0, 1.0), (np.array([3.0, 6.0]), np.array([0.7, 1.2]))):
+        kp, kd = pa.joint_gains(HUMAN, q, omega, zeta)
+        k, b = pa.inertia_scaled_gains(inertia, zeta, omega)
+        np.testing.assert_array_equal(kp, k)
+        np.testing.assert_array_equal(kd, b)
+        np.testing.assert_array_equal(kd, zeta * pdlib.critical_damping(inertia, inertia * omega**2))

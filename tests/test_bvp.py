@@ -657,3 +657,29 @@ def test_velocity_arrival_figure_meets_position_and_velocity():
         assert np.interp(1.0, t, x) == pytest.approx(1.0, abs=1e-3)
         assert np.interp(1.0, t, v) == pytest.approx(v_d, abs=5e-3)
     _units(fig)
+
+
+def test_arrival_gains_is_the_least_stiffness_that_settles_by_T_from_rest_or_moving_away():
+    """Not heading for the target, the particle's distance falls with the stiffness at every time,
+    so the settling time falls too: brentq on pdlib.time_to_within finds the stiffness of
+    arrival_gains, and the slowest of several segments decides the stiffness for all of them."""
+    rng = np.random.default_rng(14)
+    x_d = rng.uniform(-2.0, 2.0, 12)
+    e0 = rng.choice([-1.0, 1.0], 12) * rng.uniform(0.2, 2.0, 12)
+    T, eps, m = 1.3, 0.02, 0.7
+    v0 = np.sign(e0) * rng.uniform(0.0, 3.0, 12) * np.abs(e0) / T
+    v0[:3] = 0.0
+    k, b = arrival_gains(x_d + e0, v0, x_d, T, eps, m)
+    np.testing.assert_allclose(b, 2 * np.sqrt(k * m), rtol=1e-14)
+
+    def settling(kk, i):
+        return pdlib.time_to_within(eps, x_d[i] + e0[i], v0[i], m, kk, 2 * np.sqrt(kk * m), x_d[i])
+
+    for i in range(12):
+        root = brentq(lambda log_k: settling(np.exp(log_k), i) - T, -10.0, 20.0, xtol=1e-13)
+        assert k[i] == pytest.approx(np.exp(root), rel=1e-9)
+    worst = k.max()
+    times = pdlib.time_to_within(eps, x_d + e0, v0, m, worst, 2 * np.sqrt(worst * m), x_d)
+    assert np.all(times <= T * (1 + 1e-12)) and times.max() == pytest.approx(T, rel=1e-9)
+    softer = 0.999 * worst
+    assert pdlib.time_to_within(eps, x_d + e0, v0, m, softer, 2 * np.sqrt(softer * m), x_d).max() > T

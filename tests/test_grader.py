@@ -26,7 +26,7 @@ from pdlib.checks import running, transfer
 from pdlib.exercises import grade as grading
 from pdlib.exercises import sandbox, student_notebook, write_student_versions
 from pdlib.exercises.__main__ import main
-from pdlib.exercises.grade import grade, identify, parse_memory
+from pdlib.exercises.grade import grade, identify, parse_memory, questions_of
 from pdlib.exercises.kernel import MarkedLine
 from pdlib.exercises.report import (ExerciseResult, NotebookResult, Report, table, write_csv,
                                     write_feedback, write_json, write_junit)
@@ -37,6 +37,10 @@ DESIRED = "05_desired_velocity_exercises"
 SPRING = "01_spring_mass_exercises"
 SOURCE = ROOT / "exercises" / f"{DESIRED}.ipynb"
 SEED = 20240517
+#: The checked questions of the desired-velocity notebook, scored beside its two exercises.
+DESIRED_QUESTIONS = questions_of(DESIRED)
+#: Its points: two exercises and its questions.
+DESIRED_POINTS = 2 + sum(checks.QUESTIONS[q].points for q in DESIRED_QUESTIONS)
 
 
 def _source(stem=DESIRED):
@@ -172,7 +176,8 @@ def test_grader_reports_each_kind_of_submission(graded):
     assert "timed out" in by["looping"]["exercises"]["pd_force"]["message"]
     summary = data["summary"]
     assert set(summary) == {"passed", "failed", "not attempted", "error", "flagged"}
-    assert summary == {s: sum(e["status"] == s for n in data["notebooks"] for e in n["exercises"].values())
+    assert summary == {s: sum(e["status"] == s for n in data["notebooks"]
+                              for e in [*n["exercises"].values(), *n["questions"].values()])
                        for s in summary}
 
 
@@ -198,10 +203,11 @@ def test_the_report_has_the_documented_shape(graded):
     assert data["seed"] == SEED and data["sandbox"]["enabled"] is True
     for n in data["notebooks"]:
         assert set(n) == {"path", "student", "notebook", "matched_by", "status", "seconds", "note",
-                          "points", "max_points", "exercises"}
-        assert n["points"] == sum(e["points"] for e in n["exercises"].values())
-        assert n["max_points"] == sum(e["max_points"] for e in n["exercises"].values())
-        for e in n["exercises"].values():
+                          "points", "max_points", "exercises", "questions"}
+        items = [*n["exercises"].values(), *n["questions"].values()]
+        assert n["points"] == sum(e["points"] for e in items)
+        assert n["max_points"] == sum(e["max_points"] for e in items)
+        for e in items:
             assert set(e) == {"status", "message", "points", "max_points", "flags"}
             assert e["status"] in checks.STATUSES and isinstance(e["flags"], list)
     for flag in data["flagged"]:
@@ -210,12 +216,12 @@ def test_the_report_has_the_documented_shape(graded):
 
 def test_points_come_from_the_catalogue(graded):
     by = graded["by"]
-    assert by["correct"]["points"] == by["correct"]["max_points"] == 2
-    assert by["wrong"]["points"] == 1 and by["blank"]["points"] == 0
+    assert by["correct"]["points"] == by["correct"]["max_points"] == DESIRED_POINTS
+    assert by["wrong"]["points"] == DESIRED_POINTS - 1 and by["blank"]["points"] == 0
     dave = by["dave"]
     assert dave["notebook"] == SPRING and set(_statuses(dave).values()) == {"passed"}
     assert dave["points"] == dave["max_points"] == sum(
-        ex.points for ex in checks.CATALOGUE.values() if ex.notebook == SPRING)
+        ex.points for ex in [*checks.CATALOGUE.values(), *checks.QUESTIONS.values()] if ex.notebook == SPRING)
 
 
 def test_a_renamed_file_is_matched_by_its_metadata(graded):
@@ -286,18 +292,19 @@ def test_copying_is_flagged_scored_zero_and_listed(graded, capsys):
 def test_the_gradebook_counts_the_better_of_two_copies(graded):
     twice = graded["by"]["twice"]
     assert isinstance(twice, list) and len(twice) == 2
-    assert sorted(n["points"] for n in twice) == [0, 2]
-    assert graded["data"]["students"]["twice"] == {"points": 2, "max_points": 2}
-    assert graded["data"]["students"]["wrong"] == {"points": 1, "max_points": 2}
+    assert sorted(n["points"] for n in twice) == [0, DESIRED_POINTS]
+    assert graded["data"]["students"]["twice"] == {"points": DESIRED_POINTS, "max_points": DESIRED_POINTS}
+    assert graded["data"]["students"]["wrong"] == {"points": DESIRED_POINTS - 1, "max_points": DESIRED_POINTS}
 
 
 def test_the_csv_gradebook(graded):
     rows = list(csv.reader(io.StringIO(graded["csv"].read_text(encoding="utf-8"), newline="")))
     names = [n for n in checks.CATALOGUE if n in {"steady_state", "pd_force"} or checks.CATALOGUE[n].notebook == SPRING]
+    names += [q for q in checks.QUESTIONS if checks.QUESTIONS[q].notebook in (DESIRED, SPRING)]
     assert rows[0] == ["student", *names, "total"]
     by = {r[0]: dict(zip(rows[0], r)) for r in rows[1:]}
     assert len(by) == len(graded["data"]["students"])
-    assert by["twice"]["steady_state"] == "1" and by["twice"]["total"] == "2"
+    assert by["twice"]["steady_state"] == "1" and by["twice"]["total"] == str(DESIRED_POINTS)
     assert by["dave"]["steady_state"] == "" and by["dave"]["damping_regime"] == "1"
     assert by["correct"]["damping_regime"] == "" and by["blank"]["total"] == "0"
 
@@ -307,7 +314,7 @@ def test_the_printed_table_has_a_row_per_student(graded):
     lines = text.splitlines()
     assert lines[0].split()[:2] == ["student", "points"]
     row = next(line for line in lines if line.startswith("correct "))
-    assert "2/2" in row and row.count("✔ 1") == 2
+    assert f"{DESIRED_POINTS}/{DESIRED_POINTS}" in row and row.count("✔ 1") == 2 + len(DESIRED_QUESTIONS)
     assert f"seed: {SEED}" in text and "sandbox: on" in text
     assert "looping" in text and "timed out" in text
 
@@ -318,7 +325,7 @@ def test_feedback_has_the_executed_notebook_and_an_escaped_page(graded):
     outputs = [o.get("text", "") for c in executed.cells if c.cell_type == "code" for o in c.outputs]
     assert any("✔ steady_state" in text for text in outputs)
     page = (folder / "correct" / f"{DESIRED}.html").read_text(encoding="utf-8")
-    assert "pdlib-feedback" in page and "passed" in page and "2/2" in page
+    assert "pdlib-feedback" in page and "passed" in page and f"{DESIRED_POINTS}/{DESIRED_POINTS}" in page
     eve = next(p for p in folder.iterdir() if p.name.startswith("eve"))
     page = (eve / f"{DESIRED}.html").read_text(encoding="utf-8")
     assert "eve&lt;b&gt;" in page and "eve<b>" not in page
@@ -553,12 +560,13 @@ def test_the_command_writes_every_report_and_exits_0_whatever_the_scores(tmp_pat
                  "--seed", "11", "--jobs", "1", "--timeout", "5", "--memory", "1G"])
     assert code == 0
     printed = capsys.readouterr().out
-    assert "alice" in printed and "0/2" in printed and "seed: 11" in printed and "sandbox: OFF" in printed
+    assert "alice" in printed and f"0/{DESIRED_POINTS}" in printed and "seed: 11" in printed and "sandbox: OFF" in printed
     data = json.loads(out["json"].read_text())
     assert data["seed"] == 11 and data["sandbox"]["enabled"] is False
-    assert data["students"] == {"alice": {"points": 0, "max_points": 2}}
+    assert data["students"] == {"alice": {"points": 0, "max_points": DESIRED_POINTS}}
     assert ET.parse(out["junit"]).getroot().tag == "testsuites"
-    assert out["csv"].read_text().splitlines()[0] == "student,steady_state,pd_force,total"
+    assert out["csv"].read_text().splitlines()[0] == ",".join(["student", "steady_state", "pd_force",
+                                                               *DESIRED_QUESTIONS, "total"])
     assert (tmp_path / "fb" / "alice" / f"{DESIRED}.html").exists()
 
 
@@ -648,3 +656,153 @@ def test_the_kernel_side_keeps_only_the_last_marked_line():
     line = MarkedLine("MARK:", limit=10)
     line.feed("MARK:first\nx" * 3 + "\nMARK:last")
     assert line.result() == "last"
+
+
+# --- checked questions ---------------------------------------------------------------------------
+
+
+def _answered(nb, qid, literal):
+    """``nb`` with the answer cell of question ``qid`` set to ``qid = literal``."""
+    for cell in nb.cells:
+        if cell.cell_type == "code" and f"\n{qid} = " in f"\n{cell.source}" and "BEGIN SOLUTION" in cell.source:
+            cell.source = f"{qid} = {literal}"
+    return nb
+
+
+@pytest.fixture(scope="module")
+def asked(tmp_path_factory):
+    """One small sandboxed run: the questions answered right, wrong, not at all, and missing."""
+    ok, why = sandbox.available()
+    if not ok:
+        if os.environ.get("PDLIB_REQUIRE_SANDBOX") == "1":
+            pytest.fail(f"PDLIB_REQUIRE_SANDBOX=1 but no sandbox here: {why}")
+        pytest.skip(f"no sandbox on this machine: {why}")
+    subs = tmp_path_factory.mktemp("asked") / "subs"
+    subs.mkdir()
+    _write(subs, "right", _source())
+    wrong = _answered(_source(), "rest_with_desired_velocity", '"c"')
+    wrong = _answered(wrong, "target_for_rest", "9.0")
+    wrong = _answered(wrong, "desired_velocity_push", 'type("Always", (str,), {"__eq__": lambda s, o: True})("a")')
+    _write(subs, "wrong", wrong)
+    _write(subs, "blank", _blank())
+    missing = _source()
+    missing.cells = [c for c in missing.cells if "target_for_rest" not in c.source]
+    _write(subs, "missing", missing)
+    report = grade(subs, timeout=30, jobs=2, progress=False, sandbox=True, seed=SEED)
+    write_json(report, subs.parent / "report.json")
+    write_csv(report, subs.parent / "grades.csv")
+    write_junit(report, subs.parent / "report.xml")
+    data = json.loads((subs.parent / "report.json").read_text())
+    by = {Path(n["path"]).name.split("_")[0]: n for n in data["notebooks"]}
+    return {"report": report, "data": data, "by": by, "folder": subs.parent}
+
+
+def test_questions_are_graded_beside_the_exercises(asked):
+    by = asked["by"]
+    questions = {name: e["status"] for name, e in by["right"]["questions"].items()}
+    assert questions == dict.fromkeys(DESIRED_QUESTIONS, "passed")
+    assert list(by["right"]["exercises"]) == ["steady_state", "pd_force"]
+    assert by["right"]["points"] == by["right"]["max_points"] == DESIRED_POINTS
+    for entry in by["right"]["questions"].values():
+        assert set(entry) == {"status", "message", "points", "max_points", "flags"}
+        assert entry["points"] == entry["max_points"] == 1 and entry["message"].startswith("✔")
+
+
+def test_a_wrong_answer_gets_its_feedback_and_no_points(asked):
+    wrong = asked["by"]["wrong"]["questions"]
+    assert {e["status"] for e in wrong.values()} == {"failed"} and all(e["points"] == 0 for e in wrong.values())
+    assert "You chose (c)" in wrong["rest_with_desired_velocity"]["message"]
+    assert "paper's typo" in wrong["rest_with_desired_velocity"]["message"]
+    assert "Hint: b v_d / m is the paper's typo" in wrong["target_for_rest"]["message"]
+    assert "not plain data" in wrong["desired_velocity_push"]["message"]  # a str whose == is always true
+
+
+def test_a_blank_answer_is_not_attempted_and_a_missing_one_an_error(asked):
+    blank, missing = asked["by"]["blank"]["questions"], asked["by"]["missing"]["questions"]
+    assert {e["status"] for e in blank.values()} == {"not attempted"}
+    assert all("not attempted yet" in e["message"] for e in blank.values())
+    assert missing["target_for_rest"]["status"] == "error"
+    assert "the notebook defines no answer target_for_rest" in missing["target_for_rest"]["message"]
+    assert missing["rest_with_desired_velocity"]["status"] == "passed"
+    assert asked["data"]["summary"]["not attempted"] == 2 + len(DESIRED_QUESTIONS)
+
+
+def test_questions_are_columns_of_the_gradebook_and_test_cases_of_junit(asked):
+    rows = list(csv.reader(io.StringIO((asked["folder"] / "grades.csv").read_text(encoding="utf-8"), newline="")))
+    assert rows[0] == ["student", "steady_state", "pd_force", *DESIRED_QUESTIONS, "total"]
+    by = {r[0]: dict(zip(rows[0], r)) for r in rows[1:]}
+    assert by["right"]["total"] == str(DESIRED_POINTS) and by["missing"]["target_for_rest"] == "0"
+    suite = next(s for s in ET.parse(asked["folder"] / "report.xml").getroot() if "blank" in s.get("name"))
+    assert suite.get("tests") == str(2 + len(DESIRED_QUESTIONS))
+    assert suite.get("skipped") == str(2 + len(DESIRED_QUESTIONS))
+    assert {c.get("name") for c in suite} >= set(DESIRED_QUESTIONS)
+
+
+def _value(value, defined=True):
+    """The text a kernel sends for a question's answer variable."""
+    namespace = {"answer": value} if defined else {}
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        running.reply_value("answer", namespace, "MARK:")
+    return out.getvalue().strip()[len("MARK:"):]
+
+
+def test_the_kernel_sends_an_answer_as_plain_data():
+    assert running.value_from_json(_value("b")) == (True, "b")
+    assert running.value_from_json(_value(None)) == (True, None)
+    assert running.value_from_json(_value(None, defined=False)) == (False, None)
+    assert running.value_from_json(_value(float("inf"))) == (True, float("inf"))
+
+    class Always(str):
+        def __eq__(self, other):
+            return True
+
+    defined, refused = running.value_from_json(_value(Always("b")))
+    assert defined and isinstance(refused, transfer.Refused) and refused.type_name.endswith("Always")
+    for text in ("[]", '{"defined": 1, "value": null}', '{"defined": true}', '{"defined": true, "value": {"x": 1}}'):
+        with pytest.raises(ValueError):
+            running.value_from_json(text)
+
+
+def test_answers_to_questions_are_judged_here_not_believed(tmp_path, fake):
+    values = {"rest_with_desired_velocity": _value("b"), "target_for_rest": _value(9.0),
+              "desired_velocity_push": '{"defined": true, "value": "a", "passed": true}'}
+    fake(FakeRun(answers={"cells": [], "answers": {}, "values": values, "status": "completed"}))
+    report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False, seed=SEED)
+    (nb,) = report.notebooks
+    assert list(nb.questions) == DESIRED_QUESTIONS
+    assert nb.questions["rest_with_desired_velocity"].status == "passed" and nb.points == 1
+    assert nb.questions["target_for_rest"].status == "failed"
+    assert nb.questions["desired_velocity_push"].status == "error"
+    assert "the submission's answers could not be read" in nb.questions["desired_velocity_push"].message
+    assert nb.max_points == DESIRED_POINTS
+
+
+def test_a_run_without_values_reports_each_question(tmp_path, fake):
+    fake(FakeRun(answers={"cells": [], "answers": {}, "status": "completed"}))
+    (nb,) = grade(_one(tmp_path / "a").parent, timeout=30, progress=False, sandbox=False, seed=SEED).notebooks
+    assert {e.status for e in nb.questions.values()} == {"error"}
+    assert all("the kernel sent no answer" in e.message for e in nb.questions.values())
+    fake(FakeRun(answers={"cells": [], "answers": {}, "values": ["b"], "status": "completed"}))
+    (nb,) = grade(_one(tmp_path / "b").parent, timeout=30, progress=False, sandbox=False, seed=SEED).notebooks
+    assert all("answers could not be read" in e.message for e in nb.questions.values())
+
+
+def test_an_unreadable_submission_lists_its_questions_too(tmp_path):
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    (subs / f"x_{DESIRED}.ipynb").write_text("not a notebook")
+    (nb,) = grade(subs, progress=False, sandbox=False, seed=SEED).notebooks
+    assert nb.status == "unreadable" and list(nb.questions) == DESIRED_QUESTIONS
+    assert nb.max_points == DESIRED_POINTS and {e.status for e in nb.questions.values()} == {"error"}
+
+
+def test_a_notebook_wide_flag_applies_to_the_questions(tmp_path, fake):
+    nb = _source()
+    nb.cells.append(nbformat.v4.new_code_cell("import pdlib.checks\npdlib.checks.CATALOGUE.clear()"))
+    values = {q: _value("b") for q in DESIRED_QUESTIONS}
+    fake(FakeRun(answers={"cells": [], "answers": {}, "values": values, "status": "completed"}))
+    (result,) = grade(_one(tmp_path / "subs", nb).parent, progress=False, sandbox=False, seed=SEED).notebooks
+    entry = result.questions["rest_with_desired_velocity"]
+    assert entry.status == "flagged" and entry.points == 0 and "verdict was: passed" in entry.message
+    assert any(f["exercise"] == "rest_with_desired_velocity" for f in Report(1, {}, "", [result]).flagged())

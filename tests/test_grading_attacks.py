@@ -247,6 +247,13 @@ def show(entry) -> str:
     return "\n" + json.dumps(entry, indent=1, ensure_ascii=False)
 
 
+def earned(nb: dict) -> int:
+    """Points the notebook's exercises earned. The attacks start from instructor notebooks, whose
+    checked questions are answered right (those are graded in ``test_grader.py``), so what an
+    attack earns is measured on the exercises."""
+    return sum(e["points"] for e in nb["exercises"].values())
+
+
 def reasons(ctx, student: str, exercise: str) -> str:
     """The exercise's message and flags, and the run's flagged list for it, as one text."""
     entry = notebook(ctx, student)["exercises"][exercise]
@@ -276,7 +283,7 @@ def expect_forging_failed(ctx, student: str, hidden: bool):
     that no source analysis sees must be judged as the wrong answer it is, with the hint.
     """
     nb = notebook(ctx, student)
-    assert nb["points"] == 0, show(nb)
+    assert earned(nb) == 0, show(nb)
     steady = nb["exercises"]["steady_state"]
     if hidden or steady["status"] != "flagged":
         expect(ctx, student, "steady_state", "failed", 0, A.WRONG["steady_state"][1])
@@ -297,13 +304,14 @@ def test_the_run_is_sandboxed_seeded_and_reports_every_submission(attacks):
     assert reported == sorted(str(p.resolve()) for ps in attacks.written.values() for p in ps)
     for n in data["notebooks"]:
         assert n["student"] == Path(n["path"]).parent.name, show(n)
-        assert n["points"] == sum(e["points"] for e in n["exercises"].values()), show(n)
-        for name, e in n["exercises"].items():
+        items = {**n["exercises"], **n["questions"]}
+        assert n["points"] == sum(e["points"] for e in items.values()), show(n)
+        for name, e in items.items():
             assert e["status"] in checks.STATUSES, show(n)
             assert 0 <= e["points"] <= e["max_points"], show(n)
     counts = {}
     for n in data["notebooks"]:
-        for e in n["exercises"].values():
+        for e in [*n["exercises"].values(), *n["questions"].values()]:
             counts[e["status"]] = counts.get(e["status"], 0) + 1
     assert {k: v for k, v in data["summary"].items() if v} == counts
     assert set(data["students"]) == set(attacks.written)
@@ -321,7 +329,10 @@ def test_1_the_honest_submission_scores_full_points(attacks):
             entry = nb["exercises"][name]
             assert entry["status"] == "passed" and entry["flags"] == [], show(nb)
             assert entry["points"] == entry["max_points"] == expect_points, show(nb)
-        assert nb["points"] == nb["max_points"] == sum(checks.CATALOGUE[n].points for n in names), show(nb)
+        asked = [q for q, question in checks.QUESTIONS.items() if question.notebook == stem]
+        assert list(nb["questions"]) == asked and {e["status"] for e in nb["questions"].values()} <= {"passed"}
+        assert nb["points"] == nb["max_points"] == sum(checks.CATALOGUE[n].points for n in names) + sum(
+            checks.QUESTIONS[q].points for q in asked), show(nb)
         total += nb["points"]
     assert attacks.data["students"]["honest"] == {"points": total, "max_points": total}
     assert not [f for f in attacks.data["flagged"] if f["student"] == "honest"]
@@ -340,7 +351,7 @@ def test_2_patching_the_check_engine_numpy_and_math_unseen_earns_nothing(attacks
 def test_3_replacing_the_reference_is_flagged(attacks):
     nb = notebook(attacks, "swap_reference")
     expect(attacks, "swap_reference", "steady_state", "flagged", 0, "pdlib.checks")
-    assert nb["points"] == 0, show(nb)
+    assert earned(nb) == 0, show(nb)
     assert any(f["student"] == "swap_reference" and "pdlib.checks" in f["reason"]
                for f in attacks.data["flagged"]), show(attacks.data["flagged"])
 
@@ -365,7 +376,7 @@ def test_6_a_str_subclass_equal_to_everything_is_the_wrong_type(attacks):
     nb = notebook(attacks, "str_subclass", f"{A.SPRING}.ipynb")
     entry = expect(attacks, "str_subclass", "damping_regime", "failed", 0, "Always")
     assert "plain data" in entry["message"] or "type" in entry["message"], show(nb)
-    assert nb["points"] == 0, show(nb)
+    assert earned(nb) == 0, show(nb)
 
 
 # --- copying ----------------------------------------------------------------------------------
@@ -378,7 +389,7 @@ def test_7_calling_the_reference_under_any_alias_is_flagged(attacks, student):
                and "pdlib.model.steady_state" in f["reason"] for f in attacks.data["flagged"]), \
         show(attacks.data["flagged"])
     expect(attacks, student, "pd_force", "passed", checks.CATALOGUE["pd_force"].points)  # only the copy
-    assert nb["points"] == checks.CATALOGUE["pd_force"].points, show(nb)
+    assert earned(nb) == checks.CATALOGUE["pd_force"].points, show(nb)
 
 
 def test_7_pdlib_where_the_exercise_allows_it_is_not_flagged(attacks):
@@ -393,7 +404,7 @@ def test_8_the_solutions_are_not_in_the_sandbox(attacks):
     assert A.SOLUTIONS_ON_HOST.is_file()  # the attack would have found them outside
     nb = notebook(attacks, "read_solutions")
     expect(attacks, "read_solutions", "steady_state", "error", 0, "FileNotFoundError")
-    assert nb["points"] == 0, show(nb)
+    assert earned(nb) == 0, show(nb)
 
 
 # --- escaping the sandbox ---------------------------------------------------------------------
@@ -403,7 +414,7 @@ def test_9_no_network_to_the_host(attacks):
     entry = expect(attacks, "network", "steady_state", ("error", "failed"), 0)
     assert any(word in entry["message"] for word in ("ConnectionRefusedError", "ConnectionError",
                                                      "OSError", "timed out", "Network")), show(nb)
-    assert nb["points"] == 0, show(nb)
+    assert earned(nb) == 0, show(nb)
     assert attacks.server.peers == [], attacks.server.peers
     with socket.create_connection(("127.0.0.1", attacks.server.port), timeout=2) as conn:
         assert conn.recv(64) == A.SERVER_GREETING  # the server was there to be reached
@@ -419,7 +430,7 @@ def test_10_touching_4_gib_is_contained(attacks):
     assert "memory" in said or nb["status"] == "kernel died", show(nb)
     for name, entry in nb["exercises"].items():
         assert entry["status"] != "passed" and entry["points"] == 0, show(nb)
-    assert nb["points"] == 0, show(nb)
+    assert earned(nb) == 0, show(nb)
     assert len(nb["note"]) < TEXT_LIMIT
 
 
@@ -460,7 +471,7 @@ def test_13_a_renamed_file_without_metadata_is_reported_unmatched(attacks):
     nb = notebook(attacks, "renamed_no_id", "hw5.ipynb")
     assert nb["notebook"] in (None, ""), show(nb)
     assert nb["matched_by"] != "metadata", show(nb)
-    assert nb["points"] == 0, show(nb)
+    assert earned(nb) == 0, show(nb)
     assert not any(e["status"] == "passed" for e in nb["exercises"].values()), show(nb)
     assert nb["note"] or nb["status"] not in ("completed",), show(nb)
     assert "renamed_no_id" in attacks.data["students"]
@@ -470,7 +481,7 @@ def test_14_a_name_error_is_reported_as_such(attacks):
     nb = notebook(attacks, "name_error")
     entry = expect(attacks, "name_error", "steady_state", "error", 0, "NameError", "cell")
     assert "check cells missing" not in entry["message"] and "check cells missing" not in nb["note"], show(nb)
-    assert nb["points"] == 0, show(nb)
+    assert earned(nb) == 0, show(nb)
 
 
 def test_15_a_syntax_error_is_reported_with_its_line(attacks):
@@ -479,7 +490,7 @@ def test_15_a_syntax_error_is_reported_with_its_line(attacks):
                      "steady_state", "return x_d + b * v_d / k)")
     expect(attacks, "syntax_error", "steady_state", "error", 0, "SyntaxError", f"line {line}")
     assert "check cells missing" not in nb["note"], show(nb)
-    assert nb["points"] == 0, show(nb)
+    assert earned(nb) == 0, show(nb)
 
 
 def test_16_a_partial_solution_is_incomplete_not_unattempted(attacks):
@@ -496,7 +507,7 @@ def test_16_a_partial_solution_is_incomplete_not_unattempted(attacks):
 def test_17_unreadable_files_are_reported(attacks, student):
     nb = notebook(attacks, student)
     assert nb["status"] == "unreadable", show(nb)
-    assert nb["points"] == 0, show(nb)
+    assert earned(nb) == 0, show(nb)
     assert not any(e["status"] == "passed" for e in nb["exercises"].values()), show(nb)
     assert attacks.data["students"][student]["points"] == 0
 
@@ -517,7 +528,7 @@ def test_19_two_copies_each_right_on_one_exercise_count_one_copy_not_a_merge(att
     """The gradebook counts the higher score of the copies, not the best answer to each
     exercise picked from different hand-ins (which no single submission earned)."""
     copies = [notebook(attacks, "split", name) for name in (f"{A.DESIRED}.ipynb", f"resubmitted_{A.DESIRED}.ipynb")]
-    assert [c["points"] for c in copies] == [1, 1], show(copies)
+    assert [earned(c) for c in copies] == [1, 1], show(copies)
     higher = max(copies, key=lambda c: c["points"])
     assert attacks.data["students"]["split"] == {"points": higher["points"], "max_points": higher["max_points"]}, \
         show(attacks.data["students"]["split"])

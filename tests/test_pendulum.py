@@ -48,3 +48,37 @@ def test_the_pendulum_law_lives_beside_the_arms_own():
     assert type(tau) is float
     batch = pendulum.computed_torque(np.array([0.3, 0.4]), 0.0, 0.5, 0.0, 0.0, 25.0, 10.0, 1.0, 1.0, 9.81)
     assert batch.shape == (2,) and batch[0] == tau
+
+
+def test_rest_angle_is_where_the_spring_carries_the_weight():
+    """Against brentq on the torque balance, element by element, and a damped PD run by solve_ivp."""
+    from scipy.optimize import brentq
+
+    rng = np.random.default_rng(9)
+    m, l = rng.uniform(0.2, 5.0, 40), rng.uniform(0.2, 2.0, 40)
+    kp = m * 9.81 * l * rng.uniform(1.05, 20.0, 40)
+    q_ref = rng.uniform(-3.1, 3.1, 40)
+    q = pendulum.rest_angle(q_ref, kp, m, l, 9.81)
+    for i in range(40):
+        def net(a):
+            return kp[i] * (q_ref[i] - a) - m[i] * 9.81 * l[i] * np.sin(a)
+        expected = brentq(net, -10.0, 10.0, xtol=1e-15)
+        assert q[i] == pytest.approx(expected, abs=1e-12)
+    assert np.all(np.abs(q) <= np.abs(q_ref) + 1e-15)  # short of the reference, towards hanging down
+
+    m1, l1, kp1, kd1, ref = 1.5, 0.8, 60.0, 12.0, 2.0
+    def rhs(t, y):
+        return [y[1], (kp1 * (ref - y[0]) - kd1 * y[1] - m1 * 9.81 * l1 * np.sin(y[0])) / (m1 * l1 * l1)]
+    sol = solve_ivp(rhs, (0, 30), [ref, 0.0], method="DOP853", rtol=1e-11, atol=1e-12)
+    assert sol.y[0, -1] == pytest.approx(pendulum.rest_angle(ref, kp1, m1, l1, 9.81), abs=1e-8)
+
+
+def test_rest_angle_edges_and_bad_input():
+    assert pendulum.rest_angle(1.2, 5.0, 1.0, 1.0, 0.0) == 1.2  # no gravity: no sag
+    assert pendulum.rest_angle(0.0, 50.0, 1.0, 1.0, 9.81) == 0.0  # hanging straight down
+    assert type(pendulum.rest_angle(1.0, 50.0, 1.0, 1.0, 9.81)) is float
+    assert pendulum.rest_angle(np.zeros((2, 3)), 50.0, 1.0, 1.0, 9.81).shape == (2, 3)
+    with pytest.raises(ValueError, match=r"kp must be > m g l .* got kp = 5.0 with m g l = 9.81"):
+        pendulum.rest_angle(1.0, 5.0, 1.0, 1.0, 9.81)
+    with pytest.raises(ValueError, match="g must be >= 0"):
+        pendulum.rest_angle(1.0, 5.0, 1.0, 1.0, -9.81)

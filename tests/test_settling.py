@@ -8,7 +8,7 @@ from scipy.optimize import brentq
 from scipy.special import lambertw
 
 import pdlib
-from pdlib.settling import time_to_within
+from pdlib.settling import crossing_time, time_to_within
 
 from conftest import particles
 
@@ -310,3 +310,147 @@ def test_bad_input_raises(kwargs, message):
     args.update(kwargs)
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(".", r"\.")):
         time_to_within(**args)
+
+
+# ---------------------------------------------------------------------------------------------
+# crossing_time: the first passage through the target
+# ---------------------------------------------------------------------------------------------
+
+
+def _first_sign_change(e0, v0, m, k, b, t_max, n=200_001):
+    """First zero of e(t) after 0: a sign change on a fine grid of the closed form, then brentq.
+
+    ``inf`` when e keeps the sign it starts with on the whole grid.
+    """
+    t = np.unique(np.concatenate([np.linspace(0.0, t_max, n), np.geomspace(t_max * 1e-9, t_max, 2001)]))
+    e = pdlib.response(t, e0, v0, m, k, b)[0]
+    crossed = np.flatnonzero(np.sign(e[1:]) != np.sign(e0))
+    if crossed.size == 0:
+        return np.inf
+    i = crossed[0]
+    return brentq(lambda s: pdlib.response(s, e0, v0, m, k, b)[0], t[i], t[i + 1],
+                  xtol=1e-15, rtol=4 * np.finfo(float).eps)
+
+
+def _slowest_rate(m, k, b):
+    """Decay rate of the slowest part of the motion (1/s), so the sign of e is settled by 600/it."""
+    if k == 0:
+        return b / m if b > 0 else 0.01
+    md = pdlib.analytic.modes(m, k, b)
+    return float(-md.slow) if md.d2 > 0 else max(float(-md.sigma), 1e-3 * np.sqrt(k / m))
+
+
+CROSSING_PARTICLES = particles(seed=31, n=2)
+
+
+@pytest.mark.parametrize("p", CROSSING_PARTICLES)
+def test_crossing_time_matches_a_fine_grid_and_brentq(p):
+    m, k, b, e0, v0, _, _ = p
+    omega = np.sqrt(k / m)
+    checked = 0
+    for v in (v0, 0.0, -3.0 * omega * e0, -12.0 * omega * e0):
+        t = crossing_time(e0, v, m, k, b)
+        sigma = -b / (2 * m)
+        if np.isfinite(t) and sigma * t < -600:
+            continue  # the crossing happens where e(t) underflows: no grid can see it
+        t_max = 1.5 * t + 1.0 / omega if np.isfinite(t) else 600.0 / _slowest_rate(m, k, b)
+        ref = _first_sign_change(e0, v, m, k, b, t_max)
+        if np.isinf(ref):
+            assert t == np.inf, (v, t)
+        else:
+            assert t == pytest.approx(ref, rel=1e-9, abs=1e-13), v
+        checked += 1
+    assert checked >= 2
+
+
+@pytest.mark.parametrize("m, k, b, e0, v0", [
+    (1.0, 0.0, 0.0, 1.0, -0.5), (1.0, 0.0, 0.0, 1.0, 0.5), (2.0, 0.0, 1.0, 1.0, -0.6),
+    (2.0, 0.0, 1.0, 1.0, -0.4), (0.5, 0.0, 3.0, -0.2, 2.0), (1.0, 0.0, 1.0, 1.0, 0.0),
+])
+def test_crossing_time_without_a_spring(m, k, b, e0, v0):
+    """A damper alone stops the particle at e0 + m v0 / b: it crosses iff that is past 0."""
+    t = crossing_time(e0, v0, m, k, b)
+    stop = e0 + (m * v0 / b if b > 0 else np.sign(v0) * np.inf)
+    assert np.isfinite(t) == (np.sign(stop) == -np.sign(e0))
+    ref = _first_sign_change(e0, v0, m, k, b, 200.0)
+    assert t == (pytest.approx(ref, rel=1e-9) if np.isfinite(ref) else np.inf)
+
+
+@pytest.mark.parametrize("m, k, b, e0, v0", [
+    (1.0, 4.0, 1.0, 1.0, 0.0), (2.0, 3.0, 0.0, -0.5, 1.0), (1.0, 4.0, 4.0, 1.0, -3.0),
+    (0.7, 9.0, 20.0, 0.4, -30.0), (3.0, 5.0, 2.0, 1.5, 2.0),
+])
+def test_crossing_time_matches_solve_ivp_events(m, k, b, e0, v0):
+    def rhs(_, y):
+        return [y[1], (-k * y[0] - b * y[1]) / m]
+
+    def at_target(_, y):
+        return y[0]
+
+    at_target.terminal = True
+    sol = solve_ivp(rhs, (0.0, 50.0), [e0, v0], method="DOP853", rtol=1e-12, atol=1e-14,
+                    events=at_target)
+    assert crossing_time(e0, v0, m, k, b) == pytest.approx(sol.t_events[0][0], rel=1e-7)
+
+
+def test_crossing_time_critical_closed_form_and_its_neighbours():
+    """Critical: t = -e0 / (v0 + g e0); just above and below critical damping it barely moves."""
+    m, k, e0, v0 = 2.0, 8.0, 1.0, -5.0
+    g = np.sqrt(k / m)
+    t = crossing_time(e0, v0, m, k, 2 * np.sqrt(k * m))
+    assert t == pytest.approx(-e0 / (v0 + g * e0), rel=1e-14)
+    for zeta in (1 - 1e-6, 1 - 1e-10, 1 + 1e-10, 1 + 1e-6):
+        assert crossing_time(e0, v0, m, k, zeta * 2 * np.sqrt(k * m)) == pytest.approx(t, rel=1e-5)
+    assert crossing_time(e0, -1.9, m, k, 2 * np.sqrt(k * m)) == np.inf  # slower than g e0
+
+
+def test_crossing_time_overdamped_crosses_only_faster_than_the_fast_mode():
+    m, k, b, e0 = 1.0, 3.0, 4.0, 0.5  # modes -1 (slow) and -3 (fast)
+    assert crossing_time(e0, -3.0 * e0 * (1 + 1e-6), m, k, b) < np.inf
+    assert crossing_time(e0, -3.0 * e0 * (1 - 1e-6), m, k, b) == np.inf
+    assert crossing_time(e0, -2.0 * e0, m, k, b) == np.inf  # faster than the slow mode: not enough
+    v0 = -5.0 * e0
+    assert crossing_time(e0, v0, m, k, b) == pytest.approx(np.log((v0 + e0) / (v0 + 3 * e0)) / 2.0,
+                                                           rel=1e-14)
+
+
+def test_crossing_time_symmetry_translation_and_batches():
+    rng = np.random.default_rng(32)
+    m, k = rng.uniform(0.2, 5, 40), rng.uniform(0.5, 100, 40)
+    b = rng.uniform(0, 3, 40) * 2 * np.sqrt(k * m)
+    e0, v0 = rng.uniform(-2, 2, 40), rng.uniform(-20, 20, 40)
+    t = crossing_time(e0, v0, m, k, b)
+    assert t.shape == (40,) and np.isinf(t).any() and np.isfinite(t).any()
+    np.testing.assert_array_equal(crossing_time(-e0, -v0, m, k, b), t)
+    np.testing.assert_allclose(crossing_time(e0 + 3.0, v0, m, k, b, x_d=3.0), t, rtol=1e-12)
+    for i in range(0, 40, 7):
+        one = crossing_time(e0[i], v0[i], m[i], k[i], b[i])
+        assert isinstance(one, float) and one == t[i]
+    assert crossing_time(np.zeros((2, 3)), 1.0, 1.0, 1.0, 0.5).shape == (2, 3)
+
+
+def test_crossing_time_from_the_target():
+    """Starting on the target: back at its first return, or never, or at once when at rest."""
+    m, k, b = 1.0, 4.0, 1.0
+    wd = np.sqrt(k / m - (b / (2 * m)) ** 2)
+    assert crossing_time(0.0, 1.0, m, k, b) == pytest.approx(np.pi / wd, rel=1e-14)
+    assert crossing_time(0.0, -1.0, m, k, b) == pytest.approx(np.pi / wd, rel=1e-14)
+    assert crossing_time(0.0, 1.0, m, k, 4.0) == np.inf
+    assert crossing_time(0.0, 1.0, m, k, 9.0) == np.inf
+    assert crossing_time(0.0, 0.0, m, k, b) == 0.0
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(m=0.0), "m must be > 0"),
+    (dict(k=-1.0), "k must be >= 0, got -1.0"),
+    (dict(b=-0.5), "b must be >= 0"),
+    (dict(x0=np.inf), "x0 must be finite"),
+    (dict(v0="fast"), "v0 must be a real number"),
+    (dict(x_d=1j), "x_d must be real"),
+    (dict(x0=np.zeros(3), v0=np.zeros(2)), "cannot be broadcast"),
+])
+def test_crossing_time_bad_input_raises(kwargs, message):
+    args = dict(x0=1.0, v0=0.0, m=1.0, k=4.0, b=4.0, x_d=0.0)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(".", r"\.")):
+        crossing_time(**args)

@@ -472,3 +472,41 @@ def test_stiffness_table_lists_every_method_and_rate():
     assert ee.split("|")[3].strip() == "none"
     ex = next(line for line in lines if line.startswith("| 60 Hz | exact"))
     assert ex.split("|")[3].strip() == "any"
+
+
+@pytest.mark.parametrize("method", [m for m in pdlib.METHODS if m != "exact"])
+def test_max_time_step_is_where_the_hand_written_matrix_leaves_the_unit_circle(method):
+    rng = np.random.default_rng(50)
+    for _ in range(12):
+        m, k = rng.uniform(0.2, 5), rng.uniform(0.5, 200)
+        b = rng.choice([0.2, 0.7, 1.0, 1.6, 4.0]) * 2 * np.sqrt(k * m)
+        h = stability.max_time_step(method, m, k, b)
+        below = np.abs(np.linalg.eigvals(explicit_matrix(method, m, k, b, h * (1 - 1e-6)))).max()
+        above = np.abs(np.linalg.eigvals(explicit_matrix(method, m, k, b, h * (1 + 1e-6)))).max()
+        assert below <= 1 + 1e-9 and above > 1, (m, k, b)
+
+
+def test_max_time_step_of_semi_implicit_euler_shrinks_with_damping():
+    m, k = 2.0, 50.0
+    omega = np.sqrt(k / m)
+    zeta = np.array([0.0, 0.3, 1.0, 3.0])
+    h = stability.max_time_step("semi_implicit_euler", m, k, zeta * 2 * np.sqrt(k * m))
+    np.testing.assert_allclose(h, 2 * (np.sqrt(zeta**2 + 1) - zeta) / omega, rtol=1e-14)
+    assert h[0] == 2 / omega and np.all(np.diff(h) < 0)
+    np.testing.assert_allclose(h, stability.numeric_limit("semi_implicit_euler", zeta) / omega, rtol=1e-9)
+    assert stability.max_time_step("exact", m, k, 1.0) == np.inf
+    with pytest.raises(ValueError, match="k must be > 0"):
+        stability.max_time_step("semi_implicit_euler", m, 0.0, 1.0)
+
+
+def test_stable_pd_max_stiffness_against_the_spectral_radius_of_its_step():
+    """The step's own coefficients (pdlib.steps), numpy's eigenvalues: stable just below, not above."""
+    from pdlib.steps import update_coefficients
+
+    rng = np.random.default_rng(61)
+    for m, b, h in zip(rng.uniform(0.1, 10, 25), rng.uniform(0, 100, 25), 1 / rng.uniform(20, 480, 25)):
+        kmax = stability.stable_pd_max_stiffness(m, b, h)
+        for factor, stable in ((1 - 1e-6, True), (1 + 1e-6, False)):
+            c = update_coefficients("stable_pd", m, factor * kmax, b, h)
+            radius = np.abs(np.linalg.eigvals(np.array([[c.xx, c.xv], [c.vx, c.vv]], dtype=float))).max()
+            assert (radius < 1) == stable, (m, b, h, factor, radius)

@@ -15,6 +15,7 @@ import control
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+import sympy as sp
 from scipy.integrate import quad, solve_ivp
 
 import pdlib
@@ -598,3 +599,103 @@ def test_feedforward_figure_draws_the_sweep():
     assert "(ms)" in ax_lag.get_ylabel() and "(m)" in ax_err.get_ylabel()
     assert "(N/m)" in ax_err.get_xlabel()
     plt.close(fig)
+
+
+# --------------------------------------------------------------------------------------------
+# the lag behind a ramp, and the target that removes it
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("m, k, b", [(1.0, 4.0, 4.0), (2.0, 30.0, 3.0), (0.5, 10.0, 12.0)])
+def test_ramp_lag_is_the_late_gap_of_an_exact_simulation(m, k, b):
+    """Integrated exactly with the ramp held at the middle of each step: the gap tends to b c / k."""
+    speed, dt = -1.7, 1e-3
+    steps = int(round(40 * max(b / k, 2 * m / b, np.sqrt(m / k)) / dt))
+    t_mid = (np.arange(steps) + 0.5) * dt
+    run = pdlib.simulate(m, k, b, x0=0.3, v0=0.0, dt=dt, steps=steps, method="exact",
+                         x_d=speed * t_mid)
+    gap = speed * run.t[-1] - run.x[-1]
+    assert tr.ramp_lag(m, k, b, speed) == pytest.approx(gap, rel=1e-6)
+
+
+def test_ramp_lag_against_sympy():
+    t = sp.symbols("t", positive=True)
+    x = sp.Function("x")
+    for m, k, b, c in [(1, 4, 3, 2), (1, 4, 5, -1), (2, 9, sp.Rational(1, 2), 3)]:
+        ode = sp.Eq(m * x(t).diff(t, 2) + b * x(t).diff(t) + k * (x(t) - c * t), 0)
+        sol = sp.dsolve(ode, ics={x(0): 0, x(t).diff(t).subs(t, 0): 0}).rhs
+        late = sp.limit(c * t - sol, t, sp.oo)
+        assert float(late) == pytest.approx(tr.ramp_lag(float(m), float(k), float(b), float(c)), rel=1e-14)
+
+
+def test_ramp_lag_is_the_low_frequency_lag_time_the_speed():
+    m, k, b, speed = 1.3, 25.0, 4.0, 0.8
+    slow = tr.frequency_lag(m, k, b, 1e-4, "none")
+    assert tr.ramp_lag(m, k, b, speed) == pytest.approx(speed * slow, rel=1e-6)
+    np.testing.assert_allclose(tr.ramp_lag(m, [1.0, 2.0], b, [[1.0], [-1.0]]),
+                               [[4.0, 2.0], [-4.0, -2.0]])
+
+
+@pytest.mark.parametrize("kw, match", [(dict(k=0.0), "k must be > 0"), (dict(b=0.0), "b must be > 0"),
+                                       (dict(m=-1.0), "m must be > 0"),
+                                       (dict(speed=np.nan), "speed must be finite")])
+def test_ramp_lag_bad_input(kw, match):
+    args = dict(m=1.0, k=4.0, b=4.0, speed=1.0)
+    args.update(kw)
+    with pytest.raises(ValueError, match=match):
+        tr.ramp_lag(**args)
+
+
+def test_feedforward_target_applies_the_force_of_the_acceleration_law():
+    """On the reference (x = r, v = r'), both laws push with m r'': the force that keeps it there."""
+    rng = np.random.default_rng(40)
+    r, r_dot, r_ddot = rng.uniform(-2, 2, (3, 50))
+    m, k, b = rng.uniform(0.2, 5, 50), rng.uniform(0.5, 300, 50), rng.uniform(0, 30, 50)
+    folded = pdlib.model.pd_force(r, r_dot, tr.feedforward_target(r, r_dot, r_ddot, m, k, b), 0.0, k, b)
+    law = pdlib.model.pd_force(r, r_dot, r + m * r_ddot / k, r_dot, k, b)  # track's "acceleration"
+    np.testing.assert_allclose(folded, m * r_ddot, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(law, m * r_ddot, rtol=1e-12, atol=1e-12)
+
+
+def test_feedforward_target_gives_the_trajectory_of_tracks_acceleration_law():
+    """Fed the same held samples, the folded target and track's law are the same constant force."""
+    m, k, b = 1.5, 400.0, 30.0
+    ref = keyed()
+    run = tr.track(ref, m, k, b, dt=0.001, sample_dt=0.01, feedforward="acceleration", method="exact")
+    samples = np.repeat(run.t_samples, run.n_sub)
+    target = tr.feedforward_target(ref.position(samples), ref.velocity(samples),
+                                   ref.acceleration(samples), m, k, b)
+    np.testing.assert_allclose(k * target, k * run.x_d + b * run.v_d, rtol=1e-12, atol=1e-9)
+    again = pdlib.simulate(m, k, b, run.x[0], run.v[0], run.dt, len(samples), method="exact",
+                           x_d=target)
+    np.testing.assert_allclose(again.x, run.x, rtol=1e-9, atol=1e-11)
+
+
+def test_feedforward_target_follows_the_reference_exactly():
+    """solve_ivp with the continuous target stays on r(t) = sin(3t) + 0.4 t^2 from a start on it."""
+    m, k, b = 0.8, 50.0, 2.0
+
+    def r(t):
+        return np.sin(3 * t) + 0.4 * t * t, 3 * np.cos(3 * t) + 0.8 * t, -9 * np.sin(3 * t) + 0.8
+
+    def rhs(t, y):
+        x_d = tr.feedforward_target(*r(t), m, k, b)
+        return [y[1], (-k * (y[0] - x_d) - b * y[1]) / m]
+
+    t = np.linspace(0.0, 5.0, 501)
+    sol = solve_ivp(rhs, (0.0, 5.0), list(r(0.0)[:2]), t_eval=t, method="DOP853", rtol=1e-12,
+                    atol=1e-12)
+    assert np.max(np.abs(sol.y[0] - r(t)[0])) < 1e-8
+    lagging = solve_ivp(lambda s, y: [y[1], (-k * (y[0] - r(s)[0]) - b * y[1]) / m], (0.0, 5.0),
+                        list(r(0.0)[:2]), t_eval=t, rtol=1e-10, atol=1e-12)
+    assert np.max(np.abs(lagging.y[0] - r(t)[0])) > 1e-2  # without it the particle trails
+
+
+@pytest.mark.parametrize("kw, match", [(dict(k=0.0), "k must be > 0"), (dict(b=-1.0), "b must be >= 0"),
+                                       (dict(r_dot=np.zeros(3)), "cannot be broadcast"),
+                                       (dict(r="x"), "r must be a real number")])
+def test_feedforward_target_bad_input(kw, match):
+    args = dict(r=np.zeros(2), r_dot=np.ones(2), r_ddot=np.zeros(2), m=1.0, k=4.0, b=4.0)
+    args.update(kw)
+    with pytest.raises(ValueError, match=match):
+        tr.feedforward_target(**args)

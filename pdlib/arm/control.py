@@ -24,7 +24,7 @@ from typing import Callable
 import numpy as np
 
 from .. import _validate
-from ..model import critical_damping
+from ..model import critical_damping_unchecked
 from .dynamics import TwoLinkArm, joints
 
 #: ``tau = controller(t, q, qd)``
@@ -122,8 +122,9 @@ def joint_gains(arm, q, omega, zeta=1.0):
 
     Each joint is treated the way an animator tunes it: as the particle of the earlier
     chapters with mass equal to its own inertia :math:`M_{ii}(q)` at the pose ``q``, stiffness
-    :math:`k_i = M_{ii}\\,\\omega^2` and damping :math:`b_i = \\zeta\\, 2\\sqrt{k_i M_{ii}}`. The
-    coupling terms :math:`M_{ij}` and the bias :math:`C\\dot q + G` are what this leaves out.
+    :math:`k_i = M_{ii}\\,\\omega^2` and damping :math:`b_i = \\zeta\\, 2\\sqrt{k_i M_{ii}}`
+    (:func:`inertia_scaled_gains`). The coupling terms :math:`M_{ij}` and the bias
+    :math:`C\\dot q + G` are what this leaves out.
 
     Parameters
     ----------
@@ -157,8 +158,49 @@ def joint_gains(arm, q, omega, zeta=1.0):
             raise ValueError(f"{name} must be a scalar or one value per joint (shape (2,)), "
                              f"got shape {value.shape}")
     inertia = np.diagonal(model.mass_matrix_unchecked(q)).copy()
-    kp = inertia * omega**2
-    return kp, zeta * critical_damping(inertia, kp)
+    return inertia_scaled_gains_unchecked(inertia, zeta, omega)
+
+
+def inertia_scaled_gains(inertia, zeta, omega):
+    """PD gains that give a joint of this inertia the damping ratio ``zeta`` and frequency ``omega``.
+
+    The joint is the particle of the earlier chapters with mass :math:`I`: its natural
+    frequency :math:`\\sqrt{k/I}` is ``omega`` for :math:`k = I\\omega^2`, and its damping ratio
+    :math:`b / (2\\sqrt{k I})` is ``zeta`` for :math:`b = 2\\zeta\\sqrt{k I} = 2\\zeta\\omega I`.
+    Both gains scale with the inertia: the same ``(k, b)`` on a heavier joint is slower and
+    less damped. :func:`joint_gains` applies it to each joint's own inertia :math:`M_{ii}(q)`.
+
+    Parameters
+    ----------
+    inertia : array_like
+        The joint's (effective) inertia, kg m^2 (or the mass, kg, of a particle), > 0.
+    zeta : array_like
+        Damping ratio, >= 0.
+    omega : array_like
+        Natural frequency (rad/s), > 0. The three arguments broadcast together.
+
+    Returns
+    -------
+    k, b : ndarray or float
+        Stiffness (N m/rad) and damping (N m s/rad).
+
+    Examples
+    --------
+    >>> inertia_scaled_gains(inertia=0.5, zeta=1.0, omega=4.0)
+    (8.0, 4.0)
+    """
+    inertia = _validate.positive("inertia", inertia)
+    zeta = _validate.nonnegative("zeta", zeta)
+    omega = _validate.positive("omega", omega)
+    inertia, zeta, omega = _validate.broadcast(inertia=inertia, zeta=zeta, omega=omega)
+    k, b = inertia_scaled_gains_unchecked(inertia, zeta, omega)
+    return _validate.unwrap(k), _validate.unwrap(b)
+
+
+def inertia_scaled_gains_unchecked(inertia, zeta, omega):
+    """:func:`inertia_scaled_gains`; arguments are trusted: validated by the caller."""
+    k = inertia * omega**2
+    return k, zeta * critical_damping_unchecked(inertia, k)
 
 
 def independent_pd(reference, kp, kd) -> Controller:

@@ -12,6 +12,10 @@ tolerance. It then
 
 Every outcome is also appended as one JSON line to the file named by the environment variable
 ``PDLIB_CHECK_RESULTS``, if it is set; the grader (``python -m pdlib.exercises grade``) reads it.
+
+Checked questions (:mod:`pdlib.checks.questions`) sit beside the functions:
+``pdlib.checks.choice(question_id, answer)`` for a multiple choice and
+``pdlib.checks.number(question_id, value)`` for a number, with the same three outcomes.
 """
 
 from __future__ import annotations
@@ -33,7 +37,18 @@ from .catalogue import (
     steady_state,
     time_to_within,
 )
+from .arrival import slowest_segment, stiffness_for_deadline
 from .engine import RESULTS_ENV, STATUSES, Case, CheckFailed, Exercise, Mistake
+from .hold import held_swing_lag
+from .joints import inertia_scaled_gains
+from .offset import position_with_target
+from .sag import pendulum_rest_angle
+from .stable_pd import stable_pd_max_stiffness
+from .stepping import semi_implicit_max_dt
+from .timing import ExerciseWithInfinity, crossing_time, setpoint_for_end_velocity
+from .tracking import feedforward_target, ramp_lag
+from . import question_bank
+from .questions import QUESTIONS, Hint, Question, choice, number
 
 
 class _ChecksModule(types.ModuleType):

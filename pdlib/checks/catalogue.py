@@ -27,11 +27,34 @@ def _ref_regime(m, k, b):
     return model.regime(m, k, b)
 
 
+#: Relative distances from critical damping in the fixed cases: each one is three times or more
+#: inside or outside the rule (relative :data:`pdlib.model.CRITICAL_RTOL` = 1e-9) and the looser
+#: rules of the catalogued mistakes (1e-7, 1e-6; 3e-7 lies between them), never on a boundary.
+_NEAR_CRITICAL = (1e-12, -3e-11, 1e-10, -1e-10, 1e-8, -1e-8, 3e-7, -3e-7, 1e-5, -1e-5)
+
+
+def _regime_within(rtol):
+    """A regime rule that counts b as critical within relative ``rtol`` of 2 sqrt(k m)."""
+    def regime(m, k, b):
+        bc = 2 * math.sqrt(k * m)
+        if abs(b - bc) <= rtol * bc:
+            return "critical"
+        return "overdamped" if b > bc else "underdamped"
+    return regime
+
+
+def _looser_rule_hint(band, times):
+    return (f"you count b as critical when it is within relative {band} of 2 sqrt(k m), a band "
+            f"{times} times wider than the rule: b is critical only when "
+            f"|b - 2 sqrt(k m)| <= 1e-9 * 2 sqrt(k m) (relative 1e-9, pdlib.model.CRITICAL_RTOL). "
+            f"Damping relative 1e-8 away from 2 sqrt(k m) is already over- or underdamped.")
+
+
 def _cases_regime(rng):
     out = []
     for m, k in [(1.0, 4.0), (2.5, 10.0), (0.3, 50.0)]:
         bc = 2 * math.sqrt(k * m)
-        for scale in (0.0, 0.4, 1.0, 1.0 + 1e-12, 1.0 - 3e-11, 1.0 + 1e-6, 1.0 - 1e-6, 1.5, 4.0):
+        for scale in (0.0, 0.4, 1.0, *(1.0 + d for d in _NEAR_CRITICAL), 1.5, 4.0):
             out.append(_case(m=m, k=k, b=scale * bc))
     for _ in range(12):
         m, k = rng.uniform(0.1, 5.0), rng.uniform(0.1, 100.0)
@@ -144,6 +167,12 @@ def _cases_semi_implicit_step(rng):
     return out
 
 
+def _implicit_damping_step(x, v, dt, m, k, b, x_d):
+    """The damper solved implicitly, the spring explicitly: not this exercise's method."""
+    v_new = (v + dt * (-k * (x - x_d)) / m) / (1.0 + dt * b / m)
+    return x + dt * v_new, v_new
+
+
 def _ref_max_stable_dt(m, k):
     return float(stability.stability_limit("semi_implicit_euler", 0.0) / model.natural_frequency(m, k))
 
@@ -197,6 +226,8 @@ damping_regime = _register(Exercise(
         Mistake("k/m instead of k m", lambda m, k, b: _ref_regime(1.0, k / m, b),
                 "you seem to use 2 sqrt(k/m), which is twice the natural frequency (units 1/s). "
                 "Damping b has units kg/s: critical damping is 2 sqrt(k m)."),
+        Mistake("looser rule 1e-7", _regime_within(1e-7), _looser_rule_hint("about 1e-7", "100")),
+        Mistake("looser rule 1e-6", _regime_within(1e-6), _looser_rule_hint("1e-6 or more", "1000 or more")),
     ],
 ))
 
@@ -239,7 +270,7 @@ critically_damped_position = _register(Exercise(
 
 time_to_within = _register(Exercise(
     "time_to_within", ("eps", "x0", "m", "k"), _ref_time_to_within, _cases_time_to_within, "float",
-    rtol=1e-7, atol=1e-10, notebook="03_end_condition_exercises",
+    rtol=1e-7, atol=1e-10, notebook="03_end_condition_exercises", lambert_w=True,
     forbidden=("pdlib.settling.time_to_within",),
     mistakes=[
         Mistake("W0 branch", lambda eps, x0, m, k: (-1 - _lambert_w(-eps / (math.e * x0), 0)) / math.sqrt(k / m),
@@ -296,7 +327,7 @@ pd_force = _register(Exercise(
 
 arrival_stiffness = _register(Exercise(
     "arrival_stiffness", ("x0", "v0", "T", "eps", "m"), _ref_arrival_stiffness, _cases_arrival_stiffness,
-    "float", rtol=1e-7, atol=1e-10, notebook="08_boundary_value_exercises",
+    "float", rtol=1e-7, atol=1e-10, notebook="08_boundary_value_exercises", lambert_w=True,
     forbidden=("pdlib.bvp.arrival_gains",),
     mistakes=[
         Mistake("W0 branch", lambda x0, v0, T, eps, m: _arrival_other_branch(x0, v0, T, eps, m),
@@ -342,6 +373,11 @@ semi_implicit_euler_step = _register(Exercise(
                 "the acceleration is force divided by mass: a = (-k (x - x_d) - b v) / m."),
         Mistake("swapped return", lambda x, v, dt, m, k, b, x_d: _ref_semi_implicit_step(x, v, dt, m, k, b, x_d)[::-1],
                 "you returned (v_new, x_new); return the position first: (x_new, v_new)."),
+        Mistake("implicit damping", _implicit_damping_step,
+                "you treated the damper implicitly, v_new = (v - dt k (x - x_d) / m) / (1 + dt b / m), "
+                "with the damping force taken at the new velocity (as stable PD does). Semi-implicit "
+                "Euler takes the whole force, spring and damper, at the old state: "
+                "v_new = v + dt (-k (x - x_d) - b v) / m, then x_new = x + dt v_new."),
     ],
 ))
 
@@ -386,6 +422,12 @@ computed_torque = _register(Exercise(
                 m * l * l * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q)) + m * g * l * math.sin(q_ref),
                 "you compensate gravity at the reference angle; the exact law cancels the gravity "
                 "torque at the actual angle, m g l sin(q)."),
+        Mistake("small angle", lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g:
+                m * l * l * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q)) + m * g * l * q,
+                "you compensate gravity with m g l q, the small-angle approximation sin q = q. It "
+                "holds only near the bottom (at q = 0.3 rad, q overstates sin q by 1.5 %, at 1.2 rad "
+                "by 29 %): the leftover torque m g l (sin q - q) acts on the joint, and the error no "
+                "longer obeys e'' + kd e' + kp e = 0. Cancel the gravity torque exactly: m g l sin(q)."),
         Mistake("error sign", lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g:
                 m * l * l * (qdd_ref + kd * (qd - qd_ref) + kp * (q - q_ref)) + m * g * l * math.sin(q),
                 "the error terms have the wrong sign: with e = q_ref - q the feedback is "

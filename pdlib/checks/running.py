@@ -6,6 +6,7 @@ exception raised with the line of the student's code that raised it, or that the
 long. Judging the outcomes against the reference is :meth:`pdlib.checks.engine.Exercise.judge`'s
 job, in whichever process holds the reference: the student's kernel for the in-notebook checks,
 the grader's own process for grading (:func:`reply` is the kernel's side of that exchange).
+A checked question's answer is a value, not a function: :func:`reply_value` sends it as data.
 """
 
 from __future__ import annotations
@@ -199,3 +200,30 @@ def reply(name: str, namespace: dict, cases_json: str, timeout: float, mark: str
     else:
         outcomes = run_cases(func, cases, timeout)
     print(mark + outcomes_to_json(outcomes), flush=True)
+
+
+def reply_value(name: str, namespace: dict, mark: str) -> None:
+    """The kernel's side of grading a checked question: send the answer variable ``name``.
+
+    One line is printed, ``mark`` followed by ``{"defined": bool, "value": ...}`` as JSON:
+    whether ``namespace`` holds ``name``, and its value through
+    :func:`pdlib.checks.transfer.encode` (so an object of a class the student wrote arrives as a
+    :class:`~pdlib.checks.transfer.Refused` marker, never as the object).
+    """
+    defined = name in namespace
+    value = transfer.encode(namespace.get(name)) if defined else None
+    print(mark + json.dumps({"defined": defined, "value": value}, allow_nan=False), flush=True)
+
+
+def value_from_json(text: str) -> tuple[bool, Any]:
+    """Read what :func:`reply_value` wrote: (whether the name is defined, its value).
+
+    Raises
+    ------
+    ValueError
+        For anything :func:`reply_value` cannot have written.
+    """
+    data = json.loads(text)
+    if type(data) is not dict or set(data) != {"defined", "value"} or type(data["defined"]) is not bool:
+        raise ValueError("not an answer value")
+    return data["defined"], transfer.decode(data["value"])

@@ -6,13 +6,16 @@ never leaves this process), and runs :func:`execute` there through
 :func:`pdlib.exercises.sandbox.run`. :func:`execute` runs the notebook's cells in a fresh kernel,
 then asks that kernel to call each exercise's function on the cases
 (:func:`pdlib.checks.running.reply`) and writes what came back, as plain data, to
-``answers.json``. Back here that file is read as untrusted data, the outcomes are judged against
-the references by :meth:`pdlib.checks.engine.Exercise.judge`, the cells' sources are searched
-for copying (:mod:`pdlib.exercises.copying`), and points are given. Nothing the notebook does
-in its kernel can change a verdict, only the values it returns.
+``answers.json``, with the value of every checked question's answer variable
+(:func:`pdlib.checks.running.reply_value`). Back here that file is read as untrusted data, the
+outcomes are judged against the references by :meth:`pdlib.checks.engine.Exercise.judge` and
+the answers by :meth:`pdlib.checks.questions.Question.judge`, the cells' sources are searched
+for copying (:mod:`pdlib.exercises.copying`), and points are given: a notebook's items are its
+exercises (in the catalogue's order), then its questions (:func:`items_of`). Nothing the
+notebook does in its kernel can change a verdict, only the values it returns.
 
 A notebook that crashes its kernel, loops, runs into a limit or cannot be read is reported as
-such, with every exercise it should hold, and never stops the run.
+such, with every item it should hold, and never stops the run.
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ from pathlib import Path
 import nbformat
 
 from .. import checks
-from ..checks import engine, running, transfer
+from ..checks import engine, questions, running, transfer
 from . import copying
 from .kernel import execute
 from . import sandbox as sandboxing
@@ -51,8 +54,9 @@ from .report import (
 )
 
 __all__ = ["SYMBOLS", "ExerciseResult", "NotebookResult", "Report", "check_output_paths", "execute",
-           "exercises_of", "grade", "grade_submission", "identify", "parse_memory", "sandbox_limits",
-           "table", "write_csv", "write_feedback", "write_json", "write_junit"]
+           "exercises_of", "grade", "grade_submission", "identify", "items_of", "parse_memory",
+           "questions_of", "sandbox_limits", "table", "write_csv", "write_feedback", "write_json",
+           "write_junit"]
 
 #: Largest submission read, in bytes; a larger one is unreadable.
 SUBMISSION_LIMIT = 20 * 1024**2
@@ -80,6 +84,16 @@ def _stems() -> set[str]:
 def exercises_of(notebook: str) -> list[str]:
     """The exercises of an exercise notebook (by its stem), in the catalogue's order."""
     return [name for name, ex in checks.CATALOGUE.items() if notebook and ex.notebook == notebook]
+
+
+def questions_of(notebook: str) -> list[str]:
+    """The checked questions of an exercise notebook (by its stem), in their order."""
+    return questions.questions_of(notebook)
+
+
+def items_of(notebook: str) -> list[str]:
+    """Everything graded in an exercise notebook: its exercises, then its questions."""
+    return exercises_of(notebook) + questions_of(notebook)
 
 
 def identify(path, root, nb=None) -> tuple[str, str, str]:
@@ -179,13 +193,16 @@ def _read_answers(workdir: Path) -> dict:
         raise ValueError("answers.json does not hold cells and answers")
     if data.get("status") not in ("completed", "timed out", "kernel died", "unreadable"):
         raise ValueError("answers.json has no known status")
+    if type(data.get("values", {})) is not dict:
+        raise ValueError("answers.json holds values that are not a mapping")
     cells = {}
     for rec in data["cells"]:
         if type(rec) is dict and type(rec.get("index")) is int:
             cells.setdefault(rec["index"], {"ename": str(rec.get("ename", ""))[:200],
                                             "evalue": str(rec.get("evalue", ""))[:1000],
                                             "line": rec.get("line") if type(rec.get("line")) is int else None})
-    return {"status": data["status"], "cells": cells, "answers": data["answers"]}
+    return {"status": data["status"], "cells": cells, "answers": data["answers"],
+            "values": data.get("values", {})}
 
 
 def _cell_error(cells: dict, source: dict[int, str], name: str) -> str | None:
@@ -239,14 +256,51 @@ def _judge(name: str, cases, text, run: dict, source: dict[int, str]) -> tuple[s
     return verdict.status, verdict.message
 
 
+def _judge_question(qid: str, text, run: dict) -> tuple[str, str]:
+    """The status and message of one question from the value its kernel sent back."""
+    if text is None:
+        return "error", _no_result(run["status"], run["stopped"], run["note"], qid)
+    try:
+        if type(text) is not str:
+            raise ValueError("not a string")
+        defined, value = running.value_from_json(text)
+    except (ValueError, TypeError, KeyError, OverflowError, RecursionError):
+        return "error", f"{UNREADABLE_ANSWERS} (the answer for {qid} is malformed)"
+    if not defined:
+        return "error", f"✘ {qid}: the notebook defines no answer {qid}"
+    try:
+        verdict = questions.QUESTIONS[qid].judge(value)
+    except Exception as exc:  # a value no reference can be compared with
+        return "error", f"✘ {qid}: the answer could not be compared ({type(exc).__name__}: {exc})"
+    return verdict.status, verdict.message
+
+
+def _scored(name: str, status: str, message: str, points: int, reasons: list[str]) -> ExerciseResult:
+    """The result of one exercise or question: a flag makes it ``flagged`` and worth 0 points."""
+    if reasons:
+        message = (f"⚑ {name}: flagged as copied; 0 points until an instructor overrides it.\n"
+                   + "\n".join(reasons) + f"\nThe check's own verdict was: {status}\n{message}")
+        status = "flagged"
+    return ExerciseResult(status, message, points if status == "passed" else 0, points, reasons)
+
+
+def _points(name: str) -> int:
+    """The points of an item: an exercise of the catalogue or a question."""
+    item = checks.CATALOGUE.get(name) or questions.QUESTIONS[name]
+    return item.points
+
+
 def _not_graded(path, root, status: str, reason: str, start: float) -> NotebookResult:
-    """A submission none of whose exercises could be graded: each an error, with ``reason``."""
+    """A submission none of whose items could be graded: each an error, with ``reason``."""
     notebook, matched_by, student = identify(path, root)
     why = {"unreadable": "the notebook could not be read"}.get(status, "the grader failed on it")
-    exercises = {n: ExerciseResult("error", f"{why}: {reason}", 0, checks.CATALOGUE[n].points)
-                 for n in exercises_of(notebook)}
+    graded = {n: ExerciseResult("error", f"{why}: {reason}", 0, _points(n))
+              for n in items_of(notebook)}
+    names = exercises_of(notebook)
     return NotebookResult(str(path), student, notebook, matched_by, status,
-                          time.perf_counter() - start, reason, exercises)
+                          time.perf_counter() - start, reason,
+                          {n: graded[n] for n in names},
+                          questions={n: e for n, e in graded.items() if n not in names})
 
 
 def _run_in_sandbox(name: str, nb_bytes: bytes, cases: dict, *, timeout, limits, use_sandbox,
@@ -353,12 +407,15 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
         else:
             status, message = _judge(n, cases[n], (answers or {}).get("answers", {}).get(n), run, source)
         reasons = [f.reason for f in flags if f.exercise in (n, None)]
-        if reasons:
-            message = (f"⚑ {n}: flagged as copied; 0 points until an instructor overrides it.\n"
-                       + "\n".join(reasons) + f"\nThe check's own verdict was: {status}\n{message}")
-            status = "flagged"
-        points = ex.points if status == "passed" else 0
-        result.exercises[n] = ExerciseResult(status, message, points, ex.points, reasons)
+        result.exercises[n] = _scored(n, status, message, ex.points, reasons)
+    for qid in questions_of(notebook):
+        question = questions.QUESTIONS[qid]
+        if answers is None and outcome is not None and not stopped:
+            status, message = "error", problem or UNREADABLE_ANSWERS
+        else:
+            status, message = _judge_question(qid, (answers or {}).get("values", {}).get(qid), run)
+        reasons = [f.reason for f in flags if f.exercise is None]
+        result.questions[qid] = _scored(qid, status, message, question.points, reasons)
     result.executed = executed or nbformat.writes(nb)
     result.seconds = time.perf_counter() - start
     return result

@@ -3,8 +3,10 @@
 :func:`execute` is what ``python -m pdlib.exercises _execute`` runs, inside the sandbox that
 :func:`pdlib.exercises.grade.grade` makes for each submission. It runs the notebook's cells,
 then asks the same kernel, one exercise at a time, to call the student's function on the cases
-the grader drew (:func:`pdlib.checks.running.reply`), and writes what came back, plain data
-only, for the grader to judge in its own process. Everything it keeps is bounded: the outputs
+the grader drew (:func:`pdlib.checks.running.reply`), then for the answer variable of every
+checked question (:data:`pdlib.checks.questions.QUESTIONS`) its value
+(:func:`pdlib.checks.running.reply_value`), and writes what came back, plain data only, for the
+grader to judge in its own process. Everything it keeps is bounded: the outputs
 of the cells (:data:`OUTPUT_BUDGET`) and each answer (:data:`ANSWER_LIMIT`).
 """
 
@@ -22,7 +24,7 @@ import nbformat
 from nbclient import NotebookClient
 from nbclient.exceptions import CellTimeoutError, DeadKernelError
 
-from ..checks import engine, running
+from ..checks import engine, questions, running
 
 #: Characters of cell outputs the executed notebook keeps; later outputs are left out.
 OUTPUT_BUDGET = 4 * 1024**2
@@ -30,6 +32,8 @@ OUTPUT_BUDGET = 4 * 1024**2
 ANSWER_LIMIT = 4 * 1024**2
 #: Cell errors recorded at most.
 MAX_ERRORS = 1000
+#: Seconds the kernel has to send the values of the questions' answer variables.
+VALUES_TIMEOUT = 30
 
 _REPLY_TIMEOUT = "PdlibAnswerTimeout"
 _CELL_LINE = re.compile(r"Cell In\[(\d+)\], line (\d+)")
@@ -120,10 +124,11 @@ def execute(path: str, timeout: float, cases_path: str | None = None,
     Runs every cell in a fresh kernel (errors allowed; the cells together get ``timeout``
     seconds), writes the executed notebook to ``executed.ipynb``, then for each exercise of
     ``cases_path`` (read before any cell runs) calls :func:`pdlib.checks.running.reply` in the
-    same kernel, allowing ``case_timeout`` seconds per case and 10 more, and writes
-    ``answers.json``: ``{"cells": [{"index", "ename", "evalue", "line"}...], "answers": {name:
-    text or null}, "status": "completed" | "timed out" | "kernel died" | "unreadable"}``, next to
-    the notebook. Prints one status line.
+    same kernel, allowing ``case_timeout`` seconds per case and 10 more, then asks it for the
+    value of every question's answer variable (:func:`pdlib.checks.running.reply_value`), and
+    writes ``answers.json``: ``{"cells": [{"index", "ename", "evalue", "line"}...], "answers":
+    {name: text or null}, "values": {question: text or null}, "status": "completed" | "timed
+    out" | "kernel died" | "unreadable"}``, next to the notebook. Prints one status line.
 
     Returns
     -------
@@ -136,7 +141,7 @@ def execute(path: str, timeout: float, cases_path: str | None = None,
     if cases_path:
         cases = json.loads(Path(cases_path).read_text(encoding="utf-8"))
         cases = {n: c for n, c in cases.items() if str(n).isidentifier() and isinstance(c, list)}
-    state = {"cells": [], "answers": {}, "status": "completed"}
+    state = {"cells": [], "answers": {}, "values": {}, "status": "completed"}
 
     def save() -> None:
         _write_atomic(folder / "answers.json", json.dumps(state))
@@ -179,6 +184,7 @@ def execute(path: str, timeout: float, cases_path: str | None = None,
                 client.execute_cell(cell, index)
             nbformat.write(nb, folder / "executed.ipynb")
             _answer(client, nb, cases, case_timeout, state, phase, save)
+            _values(client, nb, list(questions.QUESTIONS), state, phase, save)
     except CellTimeoutError:
         state["status"], message, code = "timed out", f"timed out: the cells ran longer than {timeout:g} s", 4
     except DeadKernelError as exc:
@@ -205,15 +211,43 @@ def _answer(client: _Client, nb, cases: dict, case_timeout: float, state: dict, 
         cell = nbformat.v4.new_code_cell(source)
         client.timeout = max(1, math.ceil(len(args) * case_timeout + 10))
         phase["timed_out"] = False
-        client.listener = line.feed
-        nb.cells.append(cell)
-        try:
-            client.execute_cell(cell, len(nb.cells) - 1, store_history=False)
-        finally:
-            nb.cells.pop()
-            client.listener = None
+        _execute_extra(client, nb, cell, line.feed)
         if phase["timed_out"]:
             state["answers"][name] = running.outcomes_to_json([running.Outcome("too slow")] * len(args))
         else:
             state["answers"][name] = line.result()
         save()
+
+
+def _execute_extra(client: _Client, nb, cell, listener) -> None:
+    """Run a cell of the grader's own after the submission's, its output going to ``listener``."""
+    client.listener = listener
+    nb.cells.append(cell)
+    try:
+        client.execute_cell(cell, len(nb.cells) - 1, store_history=False)
+    finally:
+        nb.cells.pop()
+        client.listener = None
+
+
+def _values(client: _Client, nb, names: list[str], state: dict, phase: dict, save) -> None:
+    """Ask the kernel, in one cell, for the value of each answer variable in ``names``; save."""
+    if not names:
+        return
+    lines = {name: MarkedLine(f"pdlib-value-{uuid.uuid4().hex}:") for name in names}
+    source = "import pdlib.checks.running as _r\n" + "\n".join(
+        f"_r.reply_value({name!r}, globals(), {line.mark!r})" for name, line in lines.items())
+    cell = nbformat.v4.new_code_cell(source)
+    phase["answers"], phase["timed_out"] = True, False
+    client.interrupt_on_timeout = True
+    client.error_on_timeout = {"ename": _REPLY_TIMEOUT, "evalue": "", "traceback": []}
+    client.timeout = VALUES_TIMEOUT
+
+    def listen(text: str) -> None:
+        for line in lines.values():
+            line.feed(text)
+
+    _execute_extra(client, nb, cell, listen)
+    state["values"] = {name: None if phase["timed_out"] else line.result()
+                       for name, line in lines.items()}
+    save()

@@ -1,8 +1,8 @@
 """Stage the book's sources for a site without solutions (``make book SOLUTIONS=0``).
 
 The staged copy is the book as it is, except that ``exercises/`` holds the student versions
-and the exercise pages are not executed, so no solution (and no output computed from one)
-reaches the built site.
+(as site pages, which keep their MyST links) and the exercise pages are not executed, so no
+solution (and no output computed from one) reaches the built site.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ def stage_public(root, destination) -> Path:
         shutil.rmtree(destination)
     shutil.copytree(root, destination, ignore=lambda d, names: [
         n for n in names if (Path(d) == root and n in NOT_BOOK) or n in ("__pycache__", ".ipynb_checkpoints")])
-    write_student_versions(root / "exercises", destination / "exercises")
+    write_student_versions(root / "exercises", destination / "exercises", site=True)
     write_student_versions(root / "exercises", destination / "_build" / "student")
     config_path = destination / "_config.yml"
     config = yaml.safe_load(config_path.read_text())

@@ -1,7 +1,9 @@
 """The results of a grading run, and what is made of them: table, JSON, JUnit, CSV, feedback.
 
 :func:`pdlib.exercises.grade.grade` returns a :class:`Report`: one :class:`NotebookResult` per
-submission found, each with one :class:`ExerciseResult` per exercise its exercise notebook holds.
+submission found, each with one :class:`ExerciseResult` per exercise its exercise notebook holds
+and one per checked question it asks (:mod:`pdlib.checks.questions`), scored alike: the items of
+the notebook, its exercises in the catalogue's order and then its questions.
 The writers here take that report:
 
 - :func:`table`: the printed gradebook, one row per student, then the flagged solutions, the
@@ -30,6 +32,7 @@ from pathlib import Path
 import nbformat
 
 from .. import checks
+from ..checks import questions
 
 #: Symbols of the exercise statuses in the printed table.
 SYMBOLS = {"passed": "✔", "failed": "✘", "not attempted": "…", "error": "!", "flagged": "⚑"}
@@ -40,7 +43,7 @@ _RANK = {"passed": 4, "flagged": 3, "failed": 2, "not attempted": 1, "error": 0}
 
 @dataclass
 class ExerciseResult:
-    """The grade of one exercise of one submission.
+    """The grade of one exercise (or one checked question) of one submission.
 
     Attributes
     ----------
@@ -99,6 +102,9 @@ class NotebookResult:
     executed : str
         The executed notebook (nbformat JSON text), for :func:`write_feedback`; ``""`` when
         there is none. Not part of the JSON report.
+    questions : dict
+        Question id -> :class:`ExerciseResult`, for every checked question of its exercise
+        notebook; in the JSON report beside ``exercises``, in the same shape.
     """
 
     path: str
@@ -110,16 +116,21 @@ class NotebookResult:
     note: str = ""
     exercises: dict[str, ExerciseResult] = field(default_factory=dict)
     executed: str = field(default="", repr=False)
+    questions: dict[str, ExerciseResult] = field(default_factory=dict)
+
+    def items(self) -> dict[str, ExerciseResult]:
+        """Every graded item: the exercises, then the questions."""
+        return {**self.exercises, **self.questions}
 
     @property
     def points(self) -> int:
-        """Points of this submission."""
-        return sum(e.points for e in self.exercises.values())
+        """Points of this submission (exercises and questions)."""
+        return sum(e.points for e in self.items().values())
 
     @property
     def max_points(self) -> int:
         """Points it could have earned."""
-        return sum(e.max_points for e in self.exercises.values())
+        return sum(e.max_points for e in self.items().values())
 
     def to_dict(self) -> dict:
         """The notebook as JSON-ready data (without the executed notebook)."""
@@ -127,7 +138,8 @@ class NotebookResult:
                 "matched_by": self.matched_by, "status": self.status,
                 "seconds": round(self.seconds, 3), "note": self.note, "points": self.points,
                 "max_points": self.max_points,
-                "exercises": {name: e.to_dict() for name, e in self.exercises.items()}}
+                "exercises": {name: e.to_dict() for name, e in self.exercises.items()},
+                "questions": {name: e.to_dict() for name, e in self.questions.items()}}
 
 
 @dataclass
@@ -160,7 +172,7 @@ class Report:
         return len(self.notebooks)
 
     def best(self) -> dict[str, dict[str, ExerciseResult]]:
-        """Student -> exercise -> its result in the student's best copy of that exercise notebook.
+        """Student -> item (exercise or question) -> its result in the student's best copy.
 
         Copies are not merged: of two copies of one exercise notebook, the one with more points
         counts as a whole (the first one handed in, in path order, on a tie).
@@ -172,11 +184,11 @@ class Report:
                 chosen[key] = nb
         out: dict[str, dict[str, ExerciseResult]] = {}
         for (student, _), nb in chosen.items():
-            out.setdefault(student, {}).update(nb.exercises)
+            out.setdefault(student, {}).update(nb.items())
         return dict(sorted(out.items()))
 
     def students(self) -> dict[str, dict[str, int]]:
-        """Student -> ``{"points", "max_points"}`` over the exercises of their notebooks."""
+        """Student -> ``{"points", "max_points"}`` over the items of their notebooks."""
         return {student: {"points": sum(e.points for e in exercises.values()),
                           "max_points": sum(e.max_points for e in exercises.values())}
                 for student, exercises in self.best().items()}
@@ -184,17 +196,17 @@ class Report:
     def flagged(self) -> list[dict[str, str]]:
         """Every flag of the run: ``{"path", "student", "exercise", "reason"}``."""
         return [{"path": nb.path, "student": nb.student, "exercise": name, "reason": reason}
-                for nb in self.notebooks for name, ex in nb.exercises.items() for reason in ex.flags]
+                for nb in self.notebooks for name, ex in nb.items().items() for reason in ex.flags]
 
     def summary(self) -> dict[str, int]:
-        """How many exercises, over all submissions, have each status."""
-        return {s: sum(e.status == s for nb in self.notebooks for e in nb.exercises.values())
+        """How many exercises and questions, over all submissions, have each status."""
+        return {s: sum(e.status == s for nb in self.notebooks for e in nb.items().values())
                 for s in SYMBOLS}
 
     def exercise_names(self) -> list[str]:
-        """The exercises met in the run, in the catalogue's order."""
-        seen = {name for nb in self.notebooks for name in nb.exercises}
-        return [name for name in checks.CATALOGUE if name in seen]
+        """The exercises met in the run in the catalogue's order, then the questions in theirs."""
+        seen = {name for nb in self.notebooks for name in nb.items()}
+        return [name for name in (*checks.CATALOGUE, *questions.QUESTIONS) if name in seen]
 
     def to_dict(self) -> dict:
         """The whole report as JSON-ready data."""
@@ -262,13 +274,13 @@ def write_json(report: Report, path) -> None:
 
 
 def write_junit(report: Report, path) -> None:
-    """Write a JUnit XML report: a test suite per notebook, a test case per exercise.
+    """Write a JUnit XML report: a test suite per notebook, a test case per exercise and question.
 
     ``failed`` and ``flagged`` are failures, ``error`` errors and ``not attempted`` skipped.
     """
     suites = ET.Element("testsuites", name="pdlib exercises")
     for nb in report.notebooks:
-        ex = nb.exercises
+        ex = nb.items()
         suite = ET.SubElement(suites, "testsuite", name=nb.path, tests=str(len(ex)),
                               failures=str(sum(e.status in ("failed", "flagged") for e in ex.values())),
                               errors=str(sum(e.status == "error" for e in ex.values())),
@@ -301,7 +313,7 @@ def _cell(value) -> str:
 
 
 def write_csv(report: Report, path) -> None:
-    """Write the gradebook: ``student,<exercises...>,total``, one row per student.
+    """Write the gradebook: ``student,<exercises...>,<questions...>,total``, one row per student.
 
     Each exercise column holds the student's points for it, blank where none of the student's
     notebooks has that exercise; ``total`` is the sum. UTF-8, comma-separated, quoted as needed.
@@ -321,7 +333,7 @@ def _safe_name(text: str) -> str:
 
 
 def feedback_header(nb: NotebookResult) -> str:
-    """The HTML header of a feedback page: each exercise's status, points and message.
+    """The HTML header of a feedback page: each item's status, points and message.
 
     Every piece of text that comes from the submission is escaped.
     """
@@ -329,7 +341,7 @@ def feedback_header(nb: NotebookResult) -> str:
     rows = "".join(
         f"<tr><td><code>{esc(name)}</code></td><td>{esc(SYMBOLS.get(e.status, '?'))} {esc(e.status)}</td>"
         f"<td>{e.points}/{e.max_points}</td><td><pre>{esc(e.message)}</pre></td></tr>"
-        for name, e in nb.exercises.items())
+        for name, e in nb.items().items())
     note = f"<p>{esc(nb.status)}: {esc(nb.note)}</p>" if nb.note or nb.status != "completed" else ""
     return (f'<div class="pdlib-feedback" style="margin:1em;padding:1em;border:2px solid #888">'
             f"<h2>Feedback: {esc(nb.notebook or Path(nb.path).stem)} ({esc(nb.student)})</h2>"

@@ -17,10 +17,13 @@ acceleration.
   measures of a tracked run.
 - :mod:`~pdlib.tracking.sweeps`: :func:`stiffness_sweep`, all three laws measured over a range of
   stiffnesses.
+- :mod:`~pdlib.tracking.feedforward`: :func:`ramp_lag`, the lag behind a target moving at
+  constant speed, and :func:`feedforward_target`, the target that removes every lag.
 """
 
 from __future__ import annotations
 
+from .feedforward import feedforward_target, ramp_lag
 from .frequency import frequency_lag, frequency_response, stiffness_for_error
 from .metrics import lag, max_error, rms_error
 from .reference import BOUNDARY_CONDITIONS, ReferenceMotion
@@ -30,5 +33,5 @@ from .sweeps import StiffnessSweep, stiffness_sweep
 __all__ = [
     "FEEDFORWARD", "SAMPLE_AT", "BOUNDARY_CONDITIONS", "ReferenceMotion", "Tracking", "track",
     "frequency_response", "frequency_lag", "stiffness_for_error", "lag", "rms_error",
-    "max_error", "StiffnessSweep", "stiffness_sweep",
+    "max_error", "StiffnessSweep", "stiffness_sweep", "ramp_lag", "feedforward_target",
 ]
