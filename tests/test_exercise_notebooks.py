@@ -5,6 +5,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
+import yaml
 
 from pdlib import checks
 from pdlib.exercises import BEGIN, END, STUB, MarkerError, strip_solutions, student_notebook
@@ -323,3 +324,29 @@ def test_student_versions_leave_every_question_not_attempted(tmp_path):
             assert outcome.status == "not attempted", (r.path, qid, outcome)
             seen.add(qid)
     assert seen == set(checks.QUESTIONS)
+
+
+def _toc_files(caption):
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    part = next(p for p in toc["parts"] if p["caption"] == caption)
+    return [c["file"] for c in part["chapters"]]
+
+
+def test_every_chapter_has_an_exercise_notebook_that_links_it():
+    exercises = {}
+    for entry in _toc_files("Exercises"):
+        nb = nbformat.read(ROOT / f"{entry}.ipynb", as_version=4)
+        exercises[entry] = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
+    for chapter in _toc_files("Chapters"):
+        linking = [e for e, text in exercises.items() if f"../{chapter}>" in text or f"../{chapter}`" in text]
+        assert linking, f"no exercise notebook links {chapter}"
+    for entry in exercises:
+        stem = entry.split("/")[-1]
+        assert any(ex.notebook == stem for ex in checks.CATALOGUE.values()), stem
+
+
+def test_every_misconception_chapter_has_two_diagnostic_exercises():
+    for stem in ("03_end_condition_exercises", "04_arrival_time_exercises", "05_desired_velocity_exercises"):
+        diagnostic = [ex for ex in checks.CATALOGUE.values() if ex.notebook == stem and len(ex.mistakes) >= 3]
+        assert len(diagnostic) >= 2, stem
+    assert len(checks.CATALOGUE) >= 22

@@ -81,7 +81,8 @@ def test_solution_toggle_opens_and_closes(open_page, page):
     assert not code.is_visible()
     first.locator("summary").click()
     assert first.evaluate("el => el.open") and code.is_visible()
-    assert "def " in code.inner_text()
+    assert "### BEGIN SOLUTION" in code.inner_text()  # a function or a checked answer
+    assert any("def " in t for t in toggles.locator("pre").all_text_contents())
     first.locator("summary").click()
     assert first.evaluate("el => !el.open") and not code.is_visible()
 
