@@ -367,8 +367,12 @@ def test_independent_pd_sags_to_the_static_equilibrium():
     rest = fsolve(lambda q: kp * (pose - q) - newton_euler(HUMAN, q, 0 * q, 0 * q), pose, xtol=1e-13)
     np.testing.assert_allclose(run.q[-1], rest, atol=1e-5)
     assert np.all(pose - rest > np.deg2rad(10.0))  # both joints droop by more than 10 degrees
-    held = pa.simulate(HUMAN, pa.gravity_compensated_pd(HUMAN, pose, kp, kd), pose, [0, 0], 2e-3, 200)
-    np.testing.assert_allclose(held.q, np.broadcast_to(pose, held.q.shape), atol=1e-12)
+    start = pose + np.deg2rad([-15.0, -20.0])  # released off the pose, so it has to get there
+    held = pa.simulate(HUMAN, pa.gravity_compensated_pd(HUMAN, pose, kp, kd), start, [0, 0], 2e-3, 1500)
+    off = np.abs(held.q - pose).max(axis=1)
+    assert off[0] > np.deg2rad(15.0)
+    assert np.all(off[1000:] < 1e-4)  # within 1e-4 rad after 2 s, and it stays there
+    assert off[-1] < 1e-6 and np.abs(held.qd[-1]).max() < 1e-5
 
 
 def test_independent_joints_disturb_each_other_and_computed_torque_decouples_them():
