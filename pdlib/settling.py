@@ -27,6 +27,12 @@ is ``time_to_within(eps, x0, v0, m, k, b, x_d=steady_state(m, k, b, x_d, v_d))``
 :func:`crossing_time` answers the other question of Misconception I: not when the particle
 settles, but whether and when it first passes through its target. It is a closed form in every
 regime, with no root solve.
+
+:func:`steps_to_settle` is the settling time of the *simulated* particle, counted in steps: the
+first index after which every sample of a one-step method of :mod:`pdlib.steps` stays in the
+band. A sampled tail cannot be checked sample by sample for ever, so the count is certified
+with a quadratic Lyapunov function of the method's update matrix, which bounds every later
+sample by the current state (see its docstring).
 """
 
 from __future__ import annotations
@@ -37,6 +43,15 @@ from scipy.optimize import elementwise
 from . import _validate
 from .analytic import flow, modes
 from .model import CRITICAL_RTOL, critical_damping_unchecked
+from .stability import is_stable_unchecked
+from .steps import check_method, update_coefficients
+
+#: Steps simulated between two checks of the tail bound in :func:`steps_to_settle`.
+_CHUNK = 64
+
+#: Relative margin by which the tail bound of :func:`steps_to_settle` must clear ``eps``, so that
+#: the rounding of the recurrence and of the Lyapunov solve cannot carry a sample out of the band.
+_MARGIN = 1e-9
 
 #: Upper bound on the doublings used to bracket the last crossing when no later velocity zero
 #: bounds it (each doubling doubles the time span; far fewer than this are ever needed).
@@ -327,4 +342,147 @@ def _crossing_time(e0, v0, m, k, b):
     return np.where((e0 == 0) & (v0 == 0), 0.0, t)
 
 
-__all__ = ["crossing_time", "time_to_within"]
+def steps_to_settle(eps, x0, v0, m, k, b, dt, method="semi_implicit_euler", x_d=0.0,
+                    max_steps=1_000_000):
+    """Settling time of the simulated particle, in steps of the integrator.
+
+    The particle is stepped with ``method`` from ``(x0, v0)`` towards the constant target
+    ``x_d``; the result is the first step index ``n`` such that ``|x_j - x_d| <= eps`` for
+    every ``j >= n``, so that ``n * dt`` is the simulated counterpart of
+    :func:`time_to_within`.
+
+    "Every" is decided by a certificate, not by a long run. In error coordinates
+    :math:`z_j = (x_j - x_d,\\ v_j)` the method is :math:`z_{j+1} = M z_j`, and when ``M`` is
+    stable the discrete Lyapunov equation :math:`P - M^T P M = Q`, with
+    :math:`Q = \\operatorname{diag}(1, m/k)`, has a positive definite solution ``P``. Then
+    :math:`V(z) = z^T P z` never grows along the run, and for every :math:`j \\ge N`
+
+    .. math:: |x_j - x_d| \\le \\sqrt{(P^{-1})_{11}\\, V(z_N)},
+
+    the largest first coordinate on the ellipse :math:`V = V(z_N)`. The particle is simulated
+    until this bound falls below ``eps`` (with a relative margin of :data:`_MARGIN` against
+    rounding); the count is one past the last sample seen outside the band. Vectorized: all
+    arguments but ``method`` and ``max_steps`` broadcast together, ``dt`` included.
+
+    Parameters
+    ----------
+    eps : array_like
+        Half-width of the band around the target (length), > 0.
+    x0, v0 : array_like
+        Initial position and velocity.
+    m, k, b : array_like
+        Mass, stiffness and damping, all > 0 (a spring and a damper, so that the motion can
+        decay to the target).
+    dt : array_like
+        Time step (s), > 0.
+    method : str, optional
+        One of :data:`pdlib.METHODS` (default ``'semi_implicit_euler'``).
+    x_d : array_like, optional
+        Constant target position (default 0).
+    max_steps : int, optional
+        Most steps simulated for any particle before the tail bound must hold.
+
+    Returns
+    -------
+    ndarray or float
+        The number of steps (a whole number, as a float). ``0`` when no sample leaves the band;
+        ``inf`` where the step is at or beyond the method's stability limit
+        (:func:`pdlib.stability.is_stable` is False): such a run does not converge to the
+        target, and it counts as never settling, unless it starts at rest on the target.
+
+    Raises
+    ------
+    ValueError
+        For eps, m, k, b or dt <= 0, NaN or infinite arguments, shapes that do not broadcast,
+        an unknown method, or max_steps not an integer >= 1.
+    RuntimeError
+        When some stable run is not certified within ``max_steps`` steps (a step very close
+        to the stability limit, where the slowest mode barely decays).
+
+    Examples
+    --------
+    Critically damped, released from rest at 1 m, band of 1 cm. At a small step the count
+    times the step is the exact settling time to within 0.1 %; at ``dt * sqrt(k/m) = 0.82``, just
+    inside semi-implicit Euler's stability limit, an eigenvalue of the update near -1 keeps
+    the particle jumping across the target for about a hundred steps:
+
+    >>> import numpy as np
+    >>> exact = time_to_within(0.01, 1.0, 0.0, m=1.0, k=1.0, b=2.0)
+    >>> n = steps_to_settle(0.01, 1.0, 0.0, m=1.0, k=1.0, b=2.0, dt=1e-3)
+    >>> bool(abs(n * 1e-3 - exact) < 1e-3 * exact)
+    True
+    >>> steps_to_settle(0.01, 1.0, 0.0, m=1.0, k=1.0, b=2.0, dt=[0.5, 0.82, 0.9])
+    array([ 17., 104.,  inf])
+    """
+    eps = _validate.positive("eps", eps)
+    x0 = _validate.real_array("x0", x0)
+    v0 = _validate.real_array("v0", v0)
+    m, k, b = (_validate.positive(name, value) for name, value in (("m", m), ("k", k), ("b", b)))
+    dt = _validate.positive("dt", dt)
+    method = check_method(method)
+    x_d = _validate.real_array("x_d", x_d)
+    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
+        raise ValueError(f"max_steps must be an integer >= 1, got {max_steps!r}")
+    arrays = _validate.broadcast(eps=eps, x0=x0, v0=v0, m=m, k=k, b=b, dt=dt, x_d=x_d)
+    shape = arrays[0].shape
+    eps, x0, v0, m, k, b, dt, x_d = (np.asarray(a, dtype=float).reshape(-1) for a in arrays)
+    out = _steps_to_settle(eps, x0 - x_d, v0, m, k, b, dt, method, int(max_steps))
+    return _validate.unwrap(out.reshape(shape))
+
+
+def _lyapunov(c, q22):
+    """``P`` with ``P - M^T P M = diag(1, q22)`` for stacked 2x2 update matrices ``M``.
+
+    The three unknowns ``(p11, p12, p22)`` of the symmetric ``P`` solve a 3x3 linear system per
+    matrix, solved for the whole stack by :func:`numpy.linalg.solve`.
+    """
+    a, bb, cc, d = c.xx, c.xv, c.vx, c.vv
+    one, zero = np.ones_like(a), np.zeros_like(a)
+    system = np.stack([
+        np.stack([1.0 - a * a, -2.0 * a * cc, -cc * cc], -1),
+        np.stack([-a * bb, 1.0 - a * d - bb * cc, -cc * d], -1),
+        np.stack([-bb * bb, -2.0 * bb * d, 1.0 - d * d], -1),
+    ], -2)
+    rhs = np.stack([one, zero, q22], -1)[..., None]
+    p11, p12, p22 = np.moveaxis(np.linalg.solve(system, rhs)[..., 0], -1, 0)
+    return p11, p12, p22
+
+
+def _steps_to_settle(eps, e0, v0, m, k, b, dt, method, max_steps):
+    """:func:`steps_to_settle` on flat float arrays, in error coordinates."""
+    out = np.where((e0 == 0) & (v0 == 0), 0.0, np.inf)
+    run = np.flatnonzero(is_stable_unchecked(method, m, k, b, dt))
+    if not run.size:
+        return out
+    c = update_coefficients(method, m[run], k[run], b[run], dt[run])
+    p11, p12, p22 = _lyapunov(c, m[run] / k[run])
+    det = p11 * p22 - p12 * p12
+    if not np.all((p11 > 0) & (det > 0)):  # pragma: no cover - a stable M has P > 0
+        raise RuntimeError("steps_to_settle: no Lyapunov bound for a step inside the limit")
+    gain = p22 / det  # (P^-1)_11
+    limit = (eps[run] * (1.0 - _MARGIN)) ** 2
+    e, v, band = e0[run].copy(), v0[run].copy(), eps[run]
+    last = np.full(run.size, -1.0)  # last index with a sample outside the band
+    live = np.arange(run.size)
+    n = 0
+    while True:
+        tail = gain[live] * (p11[live] * e[live] ** 2 + 2.0 * p12[live] * e[live] * v[live]
+                             + p22[live] * v[live] ** 2)
+        live = live[tail > limit[live]]
+        if not live.size:
+            break
+        if n >= max_steps:
+            raise RuntimeError(f"steps_to_settle: {live.size} run(s) not certified within "
+                               f"max_steps={max_steps}; raise max_steps or shorten the step")
+        cx, cxv, cvx, cv = c.xx[live], c.xv[live], c.vx[live], c.vv[live]
+        el, vl, bl, ll = e[live], v[live], band[live], last[live]
+        for _ in range(min(_CHUNK, max_steps - n)):
+            ll = np.where(np.abs(el) > bl, n, ll)
+            el, vl = cx * el + cxv * vl, cvx * el + cv * vl
+            n += 1
+        e[live], v[live], last[live] = el, vl, ll
+    out[run] = last + 1.0
+    return out
+
+
+__all__ = ["crossing_time", "steps_to_settle", "time_to_within"]

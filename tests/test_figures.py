@@ -1,6 +1,7 @@
 """The figure functions draw what pdlib computes, with labelled axes, in the course's style."""
 
 import io
+import os
 from importlib import resources
 
 import matplotlib as mpl
@@ -63,6 +64,7 @@ FIGURE_CALLS = {
     "settling_gains_map": lambda: pf.settling_gains_map(shape=(8, 6)),
     "settling_states_map": lambda: pf.settling_states_map(shape=(8, 6)),
     "stiff_spring_figure": lambda: pf.stiff_spring_figure(arrival_times=(0.5,)),
+    "simulated_settling_figure": lambda: pf.simulated_settling_figure(n=50),
     "desired_velocity_figure": lambda: pf.desired_velocity_figure(),
     "ramp_target_figure": lambda: pf.ramp_target_figure(),
     "stability_regions_figure": lambda: pf.stability_regions_figure(n_u=11, n_zeta=7),
@@ -150,3 +152,18 @@ def test_new_figure_alone_has_the_style():
     assert _opaque_and_light(fig.get_facecolor()) and _opaque_and_light(ax.get_facecolor())
     assert fig.get_layout_engine() is not None
     assert all(line.get_alpha() == 0.3 and line.get_visible() for line in ax.yaxis.get_gridlines())
+
+
+def test_every_figure_of_a_notebook_is_shown(tmp_path):
+    """Drawing in the style sheet must leave Jupyter's inline backend showing later figures too."""
+    nbformat = pytest.importorskip("nbformat")
+    from nbclient import NotebookClient
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("import pdlib.figures as F\nfig = F.regimes_figure()"),
+                nbformat.v4.new_code_cell("fig = F.regimes_figure()"),
+                nbformat.v4.new_code_cell("import matplotlib.pyplot as plt\n_ = plt.plot([0, 1])")]
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}  # the kernel's own inline backend
+    NotebookClient(nb, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute(env=env)
+    shown = [any("image/png" in out.get("data", {}) for out in cell.outputs) for cell in nb.cells]
+    assert shown == [True, True, True]

@@ -212,3 +212,32 @@ def test_figures_reject_bad_parameters():
         mf.settling_gains_map(eps=0.0, shape=(4, 4))
     with pytest.raises(ValueError, match="m must be > 0"):
         mf.desired_velocity_figure(m=-1.0)
+
+
+def test_simulated_settling_figure():
+    n, ratio = 120, 0.01
+    fig = mf.simulated_settling_figure(ratio=ratio, n=n)
+    left, right = fig.axes
+    u, counts = _line(left, 0)
+    assert u.size == n
+    # the count is one past the last sample of a long semi-implicit Euler run outside the band
+    for i in (0, 40, 85, n - 1):
+        x, v, last = 1.0, 0.0, -1
+        for j in range(20000):
+            if abs(x) > ratio:
+                last = j
+            v += u[i] * (-x - 2.0 * v)
+            x += u[i] * v
+        assert counts[i] == last + 1
+    # the exact motion's count is T / h, with T omega_0 from (1 + T) exp(-T) = ratio
+    g_t = brentq(lambda s: (1 + s) * np.exp(-s) - ratio, 1.0, 50.0, xtol=1e-15)
+    np.testing.assert_allclose(_line(left, 1)[1], g_t / u, rtol=1e-12)
+    # at the smallest step the simulated count is within 10 % of the exact one
+    assert abs(counts[0] * u[0] / g_t - 1.0) < 0.1
+    # the dot is the grid's fewest steps; the vertical line is 2 (sqrt 2 - 1)
+    u_dot, n_dot = _line(left, 2)
+    assert n_dot[0] == counts.min() and u_dot[0] == u[np.argmin(counts)]
+    assert _line(left, 3)[0][0] == pytest.approx(2 * (np.sqrt(2) - 1), rel=1e-12)
+    # right: the same counts times the step
+    np.testing.assert_allclose(_line(right, 0)[1], counts * u, rtol=1e-12)
+    _assert_units(fig)

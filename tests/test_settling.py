@@ -8,7 +8,7 @@ from scipy.optimize import brentq
 from scipy.special import lambertw
 
 import pdlib
-from pdlib.settling import crossing_time, time_to_within
+from pdlib.settling import crossing_time, steps_to_settle, time_to_within
 
 from conftest import particles
 
@@ -454,3 +454,93 @@ def test_crossing_time_bad_input_raises(kwargs, message):
     args.update(kwargs)
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(".", r"\.")):
         crossing_time(**args)
+
+
+# steps_to_settle: the settling time of the simulated particle, in steps -------------------------
+
+def _brute_steps(eps, x0, v0, m, k, b, dt, method, x_d, steps):
+    """One past the last sample of a long pdlib.simulate run outside the band (0 if none)."""
+    run = pdlib.simulate(m, k, b, x0, v0, dt, steps, method=method, x_d=x_d)
+    outside = np.flatnonzero(np.abs(run.x - x_d) > eps)
+    return 0 if not outside.size else int(outside[-1]) + 1
+
+
+SIMULATED_CASES = [
+    # eps, x0, v0, m, k, b, dt, method, x_d
+    (0.01, 1.0, 0.0, 1.0, 1.0, 2.0, 0.82, "semi_implicit_euler", 0.0),
+    (0.01, 1.0, 0.0, 1.0, 1.0, 2.0, 0.732, "semi_implicit_euler", 0.0),
+    (0.02, 2.5, -1.0, 2.0, 50.0, 4.0, 0.01, "semi_implicit_euler", 1.0),
+    (0.005, -1.0, 3.0, 1.0, 4.0, 1.0, 0.02, "explicit_euler", 0.5),
+    (0.01, 1.0, 0.0, 0.5, 8.0, 12.0, 0.05, "rk4", -2.0),
+    (0.03, 0.4, -2.0, 1.5, 30.0, 2.0, 0.04, "stable_pd", 0.0),
+    (0.01, 1.0, 1.0, 1.0, 9.0, 1.0, 0.1, "exact", 0.0),
+]
+
+
+@pytest.mark.parametrize("case", SIMULATED_CASES)
+def test_steps_to_settle_matches_a_long_simulation(case):
+    eps, x0, v0, m, k, b, dt, method, x_d = case
+    n = steps_to_settle(eps, x0, v0, m, k, b, dt, method=method, x_d=x_d)
+    assert isinstance(n, float) and n == int(n)
+    # a run twenty times longer than the count (and at least 5000 steps) leaves the band last
+    # at sample n - 1, never after
+    assert n == _brute_steps(eps, x0, v0, m, k, b, dt, method, x_d, max(5000, 20 * int(n)))
+
+
+def test_steps_to_settle_broadcasts_over_the_step():
+    u = np.linspace(0.05, 0.8, 31)
+    batch = steps_to_settle(0.01, 1.0, 0.0, 1.0, 1.0, 2.0, u[:, None] * np.ones((1, 2)))
+    assert batch.shape == (31, 2)
+    for i in range(0, 31, 5):
+        assert batch[i, 0] == batch[i, 1] == _brute_steps(0.01, 1.0, 0.0, 1.0, 1.0, 2.0, u[i],
+                                                          "semi_implicit_euler", 0.0, 5000)
+
+
+def test_steps_to_settle_depends_on_the_step_through_h_omega_only():
+    """Scaling k by c^2 and b by c and dividing dt by c keeps h omega and zeta: same count."""
+    c = np.array([0.5, 1.0, 3.0, 10.0])
+    counts = steps_to_settle(0.01, 1.0, 0.0, 1.0, c**2, 2.0 * c, 0.7 / c)
+    assert np.all(counts == counts[1])
+
+
+def test_steps_to_settle_approaches_the_exact_settling_time():
+    """As dt -> 0, n dt -> T_eps, with the first-order error of semi-implicit Euler."""
+    m, k, b = 2.0, 8.0, 8.0  # critical, omega = 2
+    exact = time_to_within(0.01, 1.0, 0.0, m, k, b)
+    dts = np.array([1e-2, 1e-3, 1e-4])
+    errors = np.abs(steps_to_settle(0.01, 1.0, 0.0, m, k, b, dts) * dts - exact)
+    assert np.all(errors < 10.0 * dts) and np.all(np.diff(errors) < 0)
+    # the exact integrator samples the exact motion: it settles at the first sample past T_eps
+    n_exact = steps_to_settle(0.01, 1.0, 0.0, m, k, b, 1e-3, method="exact")
+    assert n_exact == np.ceil(exact / 1e-3)
+
+
+def test_steps_to_settle_beyond_the_stability_limit_and_at_rest():
+    limit = pdlib.stability_limit("semi_implicit_euler", 1.0)
+    above = steps_to_settle(0.01, 1.0, 0.0, 1.0, 1.0, 2.0, [1.001 * limit, 1.2])
+    np.testing.assert_array_equal(above, [np.inf, np.inf])
+    assert steps_to_settle(0.01, 3.0, 0.0, 1.0, 1.0, 2.0, 1.2, x_d=3.0) == 0.0  # at rest there
+    assert steps_to_settle(0.01, 0.005, 0.0, 1.0, 1.0, 2.0, 0.1) == 0.0  # never leaves the band
+
+
+def test_steps_to_settle_refuses_to_guess_past_max_steps():
+    limit = pdlib.stability_limit("semi_implicit_euler", 1.0)
+    with pytest.raises(RuntimeError, match="max_steps=100"):
+        steps_to_settle(0.01, 1.0, 0.0, 1.0, 1.0, 2.0, 0.9999 * limit, max_steps=100)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(eps=0.0), "eps must be > 0"),
+    (dict(k=0.0), "k must be > 0"),
+    (dict(b=0.0), "b must be > 0"),
+    (dict(dt=-0.1), "dt must be > 0"),
+    (dict(x0=np.nan), "x0 must be finite"),
+    (dict(method="verlet"), "method must be one of"),
+    (dict(max_steps=10.0), "max_steps must be an integer >= 1"),
+    (dict(dt=np.ones(3), x0=np.ones(2)), "cannot be broadcast"),
+])
+def test_steps_to_settle_bad_input_raises(kwargs, message):
+    args = dict(eps=0.01, x0=1.0, v0=0.0, m=1.0, k=1.0, b=2.0, dt=0.1)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=message):
+        steps_to_settle(**args)

@@ -27,6 +27,7 @@ from .misconceptions import (
     ramp_target_figure,
     settling_gains_map,
     settling_states_map,
+    simulated_settling_figure,
     stiff_spring_figure,
     target_offset_figure,
 )

@@ -41,10 +41,19 @@ AXIS_LABELS = {
 @contextlib.contextmanager
 def style():
     """Context in which matplotlib draws with :data:`STYLE_SHEET`, restoring the rcParams after."""
+    import matplotlib
     import matplotlib.pyplot as plt
 
-    with resources.as_file(STYLE_SHEET) as path, plt.style.context(path):
-        yield
+    with resources.as_file(STYLE_SHEET) as path:
+        with plt.style.context(path):
+            try:
+                yield
+            finally:
+                # The first figure of a session resolves the backend inside the context, and an
+                # interactive backend (Jupyter's inline one) turns interactive mode on; restoring
+                # the rcParams would turn it off again and no later figure would be shown.
+                interactive = matplotlib.is_interactive()
+        matplotlib.interactive(interactive)
 
 
 def styled(draw):

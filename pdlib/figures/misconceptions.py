@@ -13,7 +13,7 @@ import numpy as np
 from ..analytic import modes, response
 from ..integrators import simulate
 from ..model import REGIMES, critical_damping, regime, steady_state
-from ..settling import time_to_within
+from ..settling import steps_to_settle, time_to_within
 from ..stability import stability_limit
 from ._style import COLORS, label_axes, new_figure, regime_label, styled
 
@@ -336,6 +336,78 @@ def stiff_spring_figure(m=1.0, x0=1.0, ratio=0.01, dt=1.0 / 60.0, arrival_times=
 
 
 @styled
+def simulated_settling_figure(ratio=0.01, zeta=1.0, method="semi_implicit_euler", n=40001,
+                              h_omega_min=0.01, upto=0.999):
+    """Settling time of the simulated particle against that of the exact motion, over the step.
+
+    The particle released from rest at 1 (the band is ``ratio`` of the initial distance) is
+    simulated with ``method`` at each dimensionless step :math:`h\\omega_0` of a grid of ``n``
+    points from ``h_omega_min`` to ``upto`` times the method's stability limit. Left: the
+    number of steps after which every sample stays in the band
+    (:func:`pdlib.settling.steps_to_settle`, solid) and the exact motion's settling time in
+    steps, :math:`T_\\varepsilon / h` (from :func:`pdlib.settling.time_to_within`, dashed),
+    with the fewest steps on the grid (dot) and the stability limit (vertical line). Right:
+    the same two settling times in units of :math:`1/\\omega_0` (linear axis, cut at three
+    times the exact one). Both depend on the step only through :math:`h\\omega_0`, so the
+    figure holds for every stiffness and mass.
+
+    Parameters
+    ----------
+    ratio : float
+        Band half-width as a fraction of the initial distance (1).
+    zeta : float
+        Damping ratio (1).
+    method : str
+        Integrator of :func:`pdlib.simulate`.
+    n : int
+        Number of steps :math:`h\\omega_0` on the grid.
+    h_omega_min : float
+        Smallest step on the grid (rad).
+    upto : float
+        Largest step on the grid, as a fraction of the stability limit (< 1).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        ``fig.axes[0].lines`` are, in order, the simulated count, the exact ``T / h``, the
+        fewest-steps dot and the stability limit.
+
+    Examples
+    --------
+    >>> fig = simulated_settling_figure(n=200)
+    >>> [len(ax.lines) for ax in fig.axes]
+    [4, 4]
+    """
+    limit = stability_limit(method, zeta)
+    u = np.linspace(h_omega_min, upto * limit, n)
+    counts = steps_to_settle(ratio, 1.0, 0.0, 1.0, 1.0, 2.0 * zeta, u, method=method)
+    exact = time_to_within(ratio, 1.0, 0.0, 1.0, 1.0, 2.0 * zeta)  # T * omega_0
+    best = int(np.argmin(counts))
+    fig, (left, right) = new_figure(1, 2, figsize=(9.6, 3.8))
+    sim_label = f"simulated ({method.replace('_', ' ')})"
+    for ax, scale in ((left, np.ones_like(u)), (right, u)):
+        ax.plot(u, counts * scale, color=COLORS["underdamped"], lw=1.5, label=sim_label)
+        ax.plot(u, exact / u * scale, color=COLORS["critical"], lw=1.5, ls="--",
+                    label="exact motion")
+        ax.plot([u[best]], [counts[best] * scale[best]], "o",
+                color=COLORS["underdamped"], ms=6,
+                label=f"fewest: {counts[best]:.0f} steps at $h\\omega_0$ = {u[best]:.4f}")
+        ax.axvline(limit, color=COLORS["muted"], lw=1.2, ls=":",
+                   label=f"stability limit {limit:.4f}")
+        ax.set_xlim(0.0, 1.02 * limit)
+    left.set_yscale("log")
+    left.set_ylim(0.5 * counts[best], 2.0 * exact / h_omega_min)
+    right.set_ylim(0.0, 3.0 * exact)  # the simulated time leaves the top near the limit
+    label_axes(left, right, x="step")
+    label_axes(left, y="steps to stay in the band (1)")
+    label_axes(right, y="settling time $\\times\\,\\omega_0$ (rad)")
+    left.set_title(f"released from rest, band {100 * ratio:g} %, $\\zeta$ = {zeta:g}", fontsize=9)
+    right.set_title("the same, in units of $1/\\omega_0$", fontsize=9)
+    left.legend(loc="upper center")
+    return fig
+
+
+@styled
 def desired_velocity_figure(m=1.0, k=1.0, x0=1.0, v0=0.0, x_d=0.0, v_ds=(0.0, -1.0), t_end=10.0):
     """The paper's Figure 2: a desired-velocity term offsets the resting position.
 
@@ -458,6 +530,7 @@ __all__ = [
     "settling_gains_map",
     "settling_states_map",
     "stiff_spring_figure",
+    "simulated_settling_figure",
     "desired_velocity_figure",
     "ramp_target_figure",
 ]
