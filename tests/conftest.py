@@ -1,10 +1,12 @@
-"""Shared test fixtures: random particles in every damping regime."""
+"""Shared test fixtures: random particles in every damping regime, and the grader's sandbox rule."""
 
 import os
 
 import matplotlib
 import numpy as np
 import pytest
+
+from pdlib.exercises import sandbox
 
 matplotlib.use("Agg")
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -39,3 +41,13 @@ def _close_figures():
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+def require_sandbox(why_skipped: str = "no sandbox on this machine") -> None:
+    """Skip the calling test or fixture where no sandbox can be made, or fail when
+    ``PDLIB_REQUIRE_SANDBOX=1`` (as in ``.ci/run``) says one must be there."""
+    ok, why = sandbox.available()
+    if not ok:
+        if os.environ.get("PDLIB_REQUIRE_SANDBOX") == "1":
+            pytest.fail(f"PDLIB_REQUIRE_SANDBOX=1 but no sandbox here: {why}")
+        pytest.skip(f"{why_skipped}: {why}")

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
+from conftest import require_sandbox
 
 from pdlib import checks
 from pdlib.checks import running, transfer
@@ -129,11 +130,7 @@ def _submissions(subs: Path) -> None:
 @pytest.fixture(scope="module")
 def graded(tmp_path_factory):
     """The report of one run over :func:`_submissions`, and the files its writers made."""
-    ok, why = sandbox.available()
-    if not ok:
-        if os.environ.get("PDLIB_REQUIRE_SANDBOX") == "1":
-            pytest.fail(f"PDLIB_REQUIRE_SANDBOX=1 but no sandbox here: {why}")
-        pytest.skip(f"no sandbox on this machine: {why}")
+    require_sandbox()
     base = tmp_path_factory.mktemp("grader")
     subs = base / "subs"
     _submissions(subs)
@@ -672,11 +669,7 @@ def _answered(nb, qid, literal):
 @pytest.fixture(scope="module")
 def asked(tmp_path_factory):
     """One small sandboxed run: the questions answered right, wrong, not at all, and missing."""
-    ok, why = sandbox.available()
-    if not ok:
-        if os.environ.get("PDLIB_REQUIRE_SANDBOX") == "1":
-            pytest.fail(f"PDLIB_REQUIRE_SANDBOX=1 but no sandbox here: {why}")
-        pytest.skip(f"no sandbox on this machine: {why}")
+    require_sandbox()
     subs = tmp_path_factory.mktemp("asked") / "subs"
     subs.mkdir()
     _write(subs, "right", _source())

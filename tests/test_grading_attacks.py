@@ -29,6 +29,7 @@ from types import SimpleNamespace
 
 import nbformat
 import pytest
+from conftest import require_sandbox
 
 import attack_notebooks as A
 from pdlib import checks
@@ -43,11 +44,7 @@ TEXT_LIMIT = 64 * 1024  # a message or a note, at most
 
 @pytest.fixture(scope="module", autouse=True)
 def _sandbox_here():
-    ok, why = sandbox.available()
-    if not ok:
-        if os.environ.get("PDLIB_REQUIRE_SANDBOX") == "1":
-            pytest.fail(f"PDLIB_REQUIRE_SANDBOX=1 but no sandbox here: {why}")
-        pytest.skip(f"the grading attacks run only in a sandbox, and none can be made here: {why}")
+    require_sandbox("the grading attacks run only in a sandbox, and none can be made here")
 
 
 class HostServer:

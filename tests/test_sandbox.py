@@ -21,6 +21,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
+from conftest import require_sandbox
 
 from pdlib.exercises import sandbox
 from pdlib.exercises.sandbox import Limits, available, prepare_matplotlib_cache, run
@@ -30,11 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module", autouse=True)
 def _sandbox_here():
-    ok, why = available()
-    if not ok:
-        if os.environ.get("PDLIB_REQUIRE_SANDBOX") == "1":
-            pytest.fail(f"PDLIB_REQUIRE_SANDBOX=1 but no sandbox here: {why}")
-        pytest.skip(f"no sandbox on this machine: {why}")
+    require_sandbox()
 
 
 @pytest.fixture
