@@ -29,7 +29,7 @@ $(BIN)/python:
 # missing). npm installs the browser tests' JavaScript (axe-core), pinned in package-lock.json.
 $(STAMP): pyproject.toml constraints.txt package-lock.json | $(BIN)/python
 	$(BIN)/python -m pip install pip==$(PIP_VERSION)
-	$(BIN)/python -m pip install -c constraints.txt -e '.[test,book]'
+	$(BIN)/python -m pip install -c constraints.txt -e '.[test,book,grader]'
 	npm ci --no-audit --no-fund
 	touch $@
 
