@@ -16,7 +16,8 @@ NB_DIRS = $(strip $(foreach d,chapters appendix exercises,$(if $(shell find $(d)
 SOLUTIONS ?= 1
 JB_FLAGS := -W -n --keep-going
 
-.PHONY: all install student book pdf test test-py test-nb test-public test-browser serve bench clean
+.PHONY: all install student book pdf test test-py test-nb test-public test-browser lint publish serve \
+	bench clean
 
 all: book
 
@@ -42,29 +43,74 @@ $(STUDENT_STAMP): $(wildcard exercises/*.ipynb) $(wildcard pdlib/exercises/*.py)
 	$(BIN)/python -m pdlib.exercises student exercises -o _build/student
 	touch $@
 
-# The site in _build/html. Switching between the full and the public site starts afresh, so no
-# page of one survives in the other.
-book: student
+# The book's sources: what any edition is built from (README.md is not part of the book).
+BOOK_SOURCES := $(filter-out README.md,$(wildcard *.md *.bib *.yml)) \
+	$(shell find chapters appendix exercises lab _ext _static pdlib -type f \
+	    -not -path '*/__pycache__/*' -not -path '*/.ipynb_checkpoints/*' 2>/dev/null)
+# The PDF edition, once written, is linked from every page of both sites: a new one rebuilds them.
+# Named by its absolute path, which has no rule, so building a site never rebuilds the PDF first.
+PDF_FILE := _build/pdf/pd-control-course.pdf
+PDF_LINK := $(abspath $(wildcard $(PDF_FILE)))
+
+# One folder per edition, each rebuilt only when its sources changed and none touching another's
+# folder. Each edition's target is its first page, touched after a successful build and removed
+# after a failed one (so the next make tries again). All editions share Jupyter Book's execution
+# cache, _build/.jupyter_cache: no notebook is executed twice.
+FULL_SITE := _build/html
+PUBLIC_SITE := _build/public/html
+PUBLIC_SRC := _build/public/src
+PDF_BUILD := _build/pdf-build
+FULL_STAMP := $(FULL_SITE)/index.html
+PUBLIC_STAMP := $(PUBLIC_SITE)/index.html
+PUBLIC_SRC_STAMP := $(PUBLIC_SRC)/.staged
+PDF_STAMP := $(PDF_BUILD)/_build/singlehtml/intro.html
+
+# `make book`: the full site (solutions included) in _build/html.
+# `make book SOLUTIONS=0`: the public site (the student versions: no solution anywhere) in
+# _build/public/html, the one `make publish` publishes.
 ifeq ($(SOLUTIONS),0)
-	@if [ "$$(cat _build/.site 2>/dev/null)" != public ]; then rm -rf _build/html _build/.doctrees; fi
-	$(BIN)/python -m pdlib.exercises stage-public _build/public-src
-	$(BIN)/jupyter-book build _build/public-src --path-output . $(JB_FLAGS)
-	@echo public > _build/.site
+book: $(PUBLIC_STAMP)
+	@echo "The public site (no solutions) is in $(PUBLIC_SITE) (make serve SOLUTIONS=0 serves it)."
+SERVE_SITE := $(PUBLIC_SITE)
 else
-	@if [ "$$(cat _build/.site 2>/dev/null)" = public ]; then rm -rf _build/html _build/.doctrees; fi
-	$(BIN)/jupyter-book build . $(JB_FLAGS)
-	@echo full > _build/.site
+book: $(FULL_STAMP)
+	@echo "The full site is in $(FULL_SITE) (make serve serves it)."
+SERVE_SITE := $(FULL_SITE)
 endif
 
-# The PDF edition in _build/pdf/: the public course (no solutions) built as one HTML page and
-# printed by Chromium once MathJax has typeset it. The next `make book` links it from every page.
-pdf: student
-	$(BIN)/python -m pdlib.exercises stage-public _build/pdf-src
-	$(BIN)/jupyter-book build _build/pdf-src --path-output _build/pdf-build --builder singlehtml $(JB_FLAGS)
-	$(BIN)/python _ext/print_pdf.py _build/pdf-build/_build/singlehtml/intro.html _build/pdf/pd-control-course.pdf
+$(FULL_STAMP): $(BOOK_SOURCES) $(STUDENT_STAMP) $(PDF_LINK) | install
+	$(BIN)/jupyter-book build . $(JB_FLAGS) || { rm -f $@; exit 1; }
+	touch $@
+
+# The public sources, staged once for the public site and the PDF edition.
+$(PUBLIC_SRC_STAMP): $(BOOK_SOURCES) | install
+	$(BIN)/python -m pdlib.exercises stage-public $(PUBLIC_SRC)
+	touch $@
+
+# Jupyter Book writes into <source>/_build/html; the finished site is moved to its own folder.
+$(PUBLIC_STAMP): $(PUBLIC_SRC_STAMP) $(PDF_LINK)
+	rm -rf $(PUBLIC_SRC)/_build/html
+	$(BIN)/jupyter-book build $(PUBLIC_SRC) $(JB_FLAGS) || { rm -f $@; exit 1; }
+	rm -rf $(PUBLIC_SITE)
+	mkdir -p $(dir $(PUBLIC_SITE))
+	mv $(PUBLIC_SRC)/_build/html $(PUBLIC_SITE)
+	touch $@
+
+# The PDF edition in _build/pdf/: the public course (no solutions) built as one HTML page in
+# _build/pdf-build and printed by Chromium once MathJax has typeset it. Both sites built after it
+# link it from every page.
+pdf: $(PDF_FILE)
+
+$(PDF_STAMP): $(PUBLIC_SRC_STAMP)
+	$(BIN)/jupyter-book build $(PUBLIC_SRC) --path-output $(PDF_BUILD) --builder singlehtml \
+	    $(JB_FLAGS) || { rm -f $@; exit 1; }
+	touch $@
+
+$(PDF_FILE): $(PDF_STAMP) _ext/print_pdf.py
+	$(BIN)/python _ext/print_pdf.py $(PDF_STAMP) $@
 
 test-py: install
-	$(BIN)/pytest --doctest-modules pdlib tests --ignore=tests/browser
+	$(BIN)/pytest -n 2 --dist loadgroup --doctest-modules pdlib tests --ignore=tests/browser
 
 test-nb: install
 ifeq ($(NB_DIRS),)
@@ -73,48 +119,55 @@ else
 	$(BIN)/pytest --nbval-lax $(NB_DIRS)
 endif
 
-# The public site (SOLUTIONS=0) must hold no solution text.
-test-public: install
-	$(MAKE) book SOLUTIONS=0
-	$(BIN)/python -m pdlib.exercises check-site _build/html
+# The public site must hold no solution text.
+test-public: $(PUBLIC_STAMP)
+	$(BIN)/python -m pdlib.exercises check-site $(PUBLIC_SITE)
 
-# The built site in a real browser (Debian's chromium; skipped with the reason if it is missing,
+# The built sites in a real browser (Debian's chromium; skipped with the reason if it is missing,
 # a failure when PDLIB_REQUIRE_BROWSER=1). Screenshots go to _build/screenshots/.
 test-browser: install
 	$(BIN)/pytest -rs tests/browser
 
-# Unit tests, every notebook under nbval, the public site checked for solutions, the PDF
-# edition, the strict build of the full site (left in _build/html), then that site and the PDF
-# in a browser.
+# ruff's rules and line length are set in pyproject.toml ([tool.ruff]).
+lint: install
+	$(BIN)/ruff check .
+
+# Test targets that `make test` runs once this Makefile defines them (the lab's JavaScript core
+# under node, test-js, is one).
+EXTRA_TESTS := $(shell sed -n 's/^\(test-js\):.*/\1/p' $(firstword $(MAKEFILE_LIST)))
+
+# Unit tests, every notebook under nbval, the PDF edition, the public site checked for solutions
+# and published, the strict build of the full site, then the sites and the PDF in a browser.
 test: install
 	$(MAKE) test-py
 	$(MAKE) test-nb
-	$(MAKE) test-public
-	$(MAKE) publish
+	$(if $(EXTRA_TESTS),$(MAKE) $(EXTRA_TESTS))
 	@if [ -x "$${PDLIB_CHROMIUM:-/usr/bin/chromium}" ] || [ "$$PDLIB_REQUIRE_BROWSER" = 1 ]; then \
 	    $(MAKE) pdf; else echo "make pdf skipped: no Chromium (the browser tests skip too)"; fi
+	$(MAKE) test-public
+	$(MAKE) publish
 	$(MAKE) book
 	$(MAKE) test-browser
 
-# The published course in _build/publish/ (README, "Publishing the course"): site/ (the public
-# site), notebooks/ (student versions, each installing pdlib first), wheels/ and Binder's files,
-# all placed as publish.yml says. The public site in _build/html is reused when it was the last
-# build there and no source changed since (as right after `make test-public`); else it is built.
-.PHONY: publish
-PUBLISH_INPUTS := publish.yml _config.yml _toc.yml pyproject.toml $(filter-out README.md,$(wildcard *.md *.bib)) \
-	$(wildcard chapters appendix exercises lab _ext _static pdlib)
-publish: install
-	@if [ "$$(cat _build/.site 2>/dev/null)" = public ] && [ -f _build/html/index.html ] && \
-	    [ -z "$$(find $(PUBLISH_INPUTS) -newer _build/.site -type f -not -path '*/__pycache__/*' | head -n 1)" ]; \
-	then echo "publish: reusing the public site in _build/html"; else $(MAKE) test-public; fi
-	$(BIN)/python -m pdlib.exercises publish _build/publish --site _build/html
+# The published course in _build/publish/ (README, "Publishing the course"): site/ (a copy of
+# the public site in _build/public/html), notebooks/ (student versions, each installing pdlib
+# first), wheels/ and Binder's files, all placed as publish.yml says.
+PUBLISH_STAMP := _build/publish/site/index.html
+publish: $(PUBLISH_STAMP)
+
+$(PUBLISH_STAMP): $(PUBLIC_STAMP) $(BOOK_SOURCES) pyproject.toml
+	$(BIN)/python -m pdlib.exercises publish _build/publish --site $(PUBLIC_SITE) || \
+	    { rm -f $@; exit 1; }
+	touch $@
 
 # Student versions carry the install cell and site address of publish.yml.
 $(STUDENT_STAMP): publish.yml
 
+# Serves the full site, or the public one with SOLUTIONS=0 (build it first with make book).
 serve:
-	@test -f _build/html/index.html || { echo "No _build/html yet: run 'make book' first." >&2; exit 1; }
-	$(BIN)/python -m http.server --bind 127.0.0.1 --directory _build/html $(PORT)
+	@test -f $(SERVE_SITE)/index.html || \
+	    { echo "No $(SERVE_SITE) yet: run 'make book$(if $(filter 0,$(SOLUTIONS)), SOLUTIONS=0)' first." >&2; exit 1; }
+	$(BIN)/python -m http.server --bind 127.0.0.1 --directory $(SERVE_SITE) $(PORT)
 
 bench: install
 	$(BIN)/python -m benchmarks

@@ -1,7 +1,8 @@
 """Sphinx extension: offer the course's PDF edition in every page's download menu, if it exists.
 
-``make pdf`` writes the PDF edition to ``_build/pdf/`` (beside the site's ``_build/html``). When
-that file is there at build time, it is copied into the site (``_downloads/``) and each page's
+``make pdf`` writes the PDF edition to ``_build/pdf/`` (beside the full site's ``_build/html``;
+a site built deeper in ``_build/``, as the public one is, finds it by looking upwards from its
+output folder). When that file is there at build time, it is copied into the site (``_downloads/``) and each page's
 download menu gains a link to it; when it is not, the site is built exactly as before, so the
 strict site build never depends on the PDF. A change in whether the PDF exists marks every page
 outdated, so an incremental build never leaves some pages with the link and some without.
@@ -21,8 +22,12 @@ PDF_NAME = "pd-control-course.pdf"
 def _edition(app: Sphinx) -> Path | None:
     if app.builder.format != "html" or app.builder.name == "singlehtml":
         return None
-    path = Path(app.outdir).parent / "pdf" / PDF_NAME
-    return path if path.is_file() else None
+    # the nearest pdf/ folder above the output: _build/pdf/ for every edition built in _build/
+    for folder in Path(app.outdir).resolve().parents:
+        path = folder / "pdf" / PDF_NAME
+        if path.is_file():
+            return path
+    return None
 
 
 def _outdated(app, env, added, changed, removed):

@@ -27,7 +27,9 @@ def print_pdf(page: Path, out: Path) -> None:
         context.route("**/*", lambda r: r.continue_() if r.request.url.startswith(("file:", "data:", "blob:"))
                       else r.abort())
         tab = context.new_page()
-        tab.goto(page.resolve().as_uri(), wait_until="load")
+        # the page holds every figure and animation of the course: on a busy machine it takes
+        # longer than playwright's default 30 s to load
+        tab.goto(page.resolve().as_uri(), wait_until="load", timeout=600_000)
         if not tab.evaluate("typeof window.MathJax !== 'undefined' && !!MathJax.startup"):
             raise SystemExit("print_pdf: MathJax did not load, the formulas would print as TeX")
         tab.evaluate("MathJax.startup.promise")

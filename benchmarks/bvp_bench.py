@@ -17,7 +17,6 @@ relative residual of at most 1e-12.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 from scipy.optimize import brentq

@@ -366,7 +366,7 @@ def _schema_check(*paths):
 
 
 def test_the_workflows_are_valid_github_workflows():
-    assert len(WORKFLOWS) == 2
+    assert len(WORKFLOWS) == 3  # the two publishing workflows and test.yml
     run = _schema_check(*WORKFLOWS)
     assert run.returncode == 0, run.stdout + run.stderr
 
@@ -390,7 +390,7 @@ def test_each_layout_has_its_workflow_and_only_one_runs():
     public, private = _workflow("publish-public.yml"), _workflow("publish-to-public-repo.yml")
     for flow, layout in ((public, "public"), (private, "private-sources")):
         assert flow["on"]["push"]["branches"] == ["main"] and "workflow_dispatch" in flow["on"]
-        first = next(iter(flow["jobs"].values()))
+        first = next(job for job in flow["jobs"].values() if "steps" in job)  # after `test`
         assert first["if"] == f"vars.PUBLISH_LAYOUT == '{layout}'"
         assert any(step.get("run") == "make PYTHON=python publish" for step in first["steps"])
     build, deploy = public["jobs"]["build"], public["jobs"]["deploy"]

@@ -1,4 +1,5 @@
-"""Every command the README shows is one that the test suite runs."""
+"""Every command the README shows exists and works: make's targets under ``make -n``, the
+Python commands run as shown."""
 
 import re
 import shlex
@@ -18,19 +19,56 @@ def commands():
     return [line.split("#")[0].strip() for b in blocks for line in b.splitlines() if line.split("#")[0].strip()]
 
 
-def test_make_commands_are_targets_that_make_test_or_the_browser_tests_run():
-    makefile = (ROOT / "Makefile").read_text()
-    test_recipe = makefile.split("\ntest: install\n")[1].split("\n\n")[0]
-    covered = {"install", "book", "test", "serve", "test-public", "pdf", "publish"}  # serve: tests/browser/conftest.py
-    for cmd in commands():
-        if cmd.startswith("make "):
-            target = cmd.split()[1]
-            assert re.search(rf"^{re.escape(target)}:", makefile, flags=re.M), cmd
-            assert target in covered, cmd
-    assert "$(MAKE) test-public" in test_recipe and "$(MAKE) book SOLUTIONS=0" in makefile
-    assert "$(MAKE) test-browser" in test_recipe
-    assert "make serve" in (ROOT / "tests" / "browser" / "conftest.py").read_text() or \
-        '"serve"' in (ROOT / "tests" / "browser" / "conftest.py").read_text()
+def make_commands():
+    """The README's ``make ...`` commands, as argument lists without ``make``."""
+    return [shlex.split(cmd)[1:] for cmd in commands() if cmd.startswith("make ")]
+
+
+def dry_run(*args: str) -> subprocess.CompletedProcess:
+    """``make -n ARGS`` in the repository: what make would run, without running it."""
+    return subprocess.run(["make", "-n", "--no-print-directory", *args], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_every_make_command_of_the_readme_is_a_target_that_runs():
+    shown = make_commands()
+    assert {"book", "serve", "test", "pdf", "publish", "install"} <= {a[0] for a in shown}
+    for args in shown:
+        out = dry_run(*args)
+        assert out.returncode == 0, (args, out.stderr)
+    assert dry_run("no-such-target").returncode != 0  # the check can fail
+
+
+def test_make_test_runs_every_edition_and_test_the_readme_names():
+    out = dry_run("test")
+    assert out.returncode == 0, out.stderr
+    ran = out.stdout
+    for target in ("test-py", "test-nb", "test-public", "publish", "book", "test-browser"):
+        assert re.search(rf"^make {re.escape(target)}$", ran, flags=re.M), target
+    assert "pdlib.exercises check-site _build/public/html" in ran
+    assert "pdlib.exercises publish _build/publish --site _build/public/html" in \
+        dry_run("-W", "intro.md", "publish").stdout
+
+
+def test_the_editions_build_into_their_own_folders():
+    """``make book``, ``make book SOLUTIONS=0`` and ``make pdf`` after a change of ``intro.md``
+    (``-W``: as if it were new): each rebuilds its own edition only."""
+    full = dry_run("-W", "intro.md", "book").stdout
+    public = dry_run("-W", "intro.md", "book", "SOLUTIONS=0").stdout
+    pdf = dry_run("-W", "intro.md", "pdf").stdout
+    assert "jupyter-book build . " in full and "_build/public" not in full
+    assert "_build/pdf" not in full and "_build/pdf" not in public
+    assert "jupyter-book build _build/public/src " in public and "mv _build/public/src/_build/html" \
+        " _build/public/html" in public
+    assert "--path-output _build/pdf-build --builder singlehtml" in pdf
+    assert "_ext/print_pdf.py _build/pdf-build/_build/singlehtml/intro.html " \
+        "_build/pdf/pd-control-course.pdf" in pdf
+    for name, ran in (("full", full), ("public", public), ("pdf", pdf)):
+        removed = re.findall(r"rm -rf (\S+)", ran)
+        others = {"full": ["_build/public", "_build/pdf"], "public": ["_build/html", "_build/pdf"],
+                  "pdf": ["_build/html", "_build/public/html"]}[name]
+        assert not [r for r in removed if any(r.startswith(o) for o in others)], (name, removed)
+        assert "_build/.site" not in ran, name
 
 
 def test_the_python_commands_run_as_shown(tmp_path):

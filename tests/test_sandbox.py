@@ -12,7 +12,6 @@ import glob
 import json
 import os
 import socket
-import statistics
 import sys
 import threading
 import time
@@ -307,19 +306,6 @@ def test_a_notebook_runs_with_its_kernel_inside(workdir, mpl_cache):
     first, second = json.loads(out.stdout.splitlines()[-1])
     assert first[0]["data"]["text/plain"] == "2"
     assert second[0]["text"].strip() == str(sandbox.PACKAGE / "__init__.py")
-
-
-def test_overhead(workdir, capsys):
-    def wall(in_sandbox):
-        start = time.perf_counter()
-        py("pass", workdir, sandbox=in_sandbox)
-        return time.perf_counter() - start
-
-    plain = statistics.median(wall(False) for _ in range(7))
-    boxed = statistics.median(wall(True) for _ in range(7))
-    with capsys.disabled():
-        print(f"\npython -c pass: {plain * 1000:.0f} ms plain, {boxed * 1000:.0f} ms sandboxed "
-              f"(+{(boxed - plain) * 1000:.0f} ms)")
 
 
 def test_without_bubblewrap_the_reason_says_what_to_install(workdir, monkeypatch):

@@ -15,7 +15,15 @@ concurrency:
   cancel-in-progress: false
 
 jobs:
+  # The whole test suite first (test.yml); nothing is published unless it passes.
+  test:
+    if: vars.PUBLISH_LAYOUT == 'public'
+    permissions:
+      contents: read
+    uses: ./.github/workflows/test.yml
+
   build:
+    needs: test
     if: vars.PUBLISH_LAYOUT == 'public'
     runs-on: ubuntu-latest
     permissions:

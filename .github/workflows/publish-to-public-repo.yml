@@ -20,7 +20,15 @@ concurrency:
   cancel-in-progress: false
 
 jobs:
+  # The whole test suite first (test.yml); nothing is published unless it passes.
+  test:
+    if: vars.PUBLISH_LAYOUT == 'private-sources'
+    permissions:
+      contents: read
+    uses: ./.github/workflows/test.yml
+
   publish:
+    needs: test
     if: vars.PUBLISH_LAYOUT == 'private-sources'
     runs-on: ubuntu-latest
     steps:

@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from .publish import PUBLIC_SITE
+
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m pdlib.exercises",
@@ -38,14 +40,15 @@ def main(argv=None) -> int:
     p.add_argument("destination", type=Path)
 
     p = sub.add_parser("check-site", help="fail if any solution line appears in a built site")
-    p.add_argument("site", type=Path, help="the built site, e.g. _build/html")
+    p.add_argument("site", type=Path, nargs="?", default=PUBLIC_SITE,
+                   help=f"the built site (default {PUBLIC_SITE}, the public one)")
     p.add_argument("--exercises", type=Path, default=Path("exercises"))
 
     p = sub.add_parser("publish", help="write the published course (site, student notebooks, "
                                        "wheel, Binder files) as publish.yml says")
     p.add_argument("destination", type=Path, help="folder to write, e.g. _build/publish")
-    p.add_argument("--site", type=Path, default=Path("_build/html"),
-                   help="the built public site to publish (default _build/html)")
+    p.add_argument("--site", type=Path, default=PUBLIC_SITE,
+                   help=f"the built public site to publish (default {PUBLIC_SITE})")
 
     p = sub.add_parser("publish-setting", help="print one setting of publish.yml")
     p.add_argument("key", choices=["repository", "branch", "site_url", "owner_repo", "wheel_url"])

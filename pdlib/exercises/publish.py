@@ -42,6 +42,8 @@ import yaml
 from .student import BEGIN, write_student_versions
 
 SETTINGS_FILE = "publish.yml"
+#: Where ``make book SOLUTIONS=0`` puts the public site, relative to the book: what is published.
+PUBLIC_SITE = Path("_build") / "public" / "html"
 #: Folders of the book whose notebooks are published as they are (the exercises as student versions).
 NOTEBOOK_FOLDERS = ("chapters", "appendix")
 #: The package data the wheel must carry (pyproject's ``package-data``).
@@ -275,7 +277,8 @@ def _check_site(site: Path) -> None:
 def publish(root, destination, site) -> Path:
     """Write the published folder of the book at ``root`` into ``destination`` (see the module).
 
-    ``site`` is the built public site (``make book SOLUTIONS=0``), copied as it is; a site that
+    ``site`` is the built public site (``make book SOLUTIONS=0``, in :data:`PUBLIC_SITE`),
+    copied as it is; a site that
     shows solutions is refused. Everything is written beside ``destination`` first and moved
     into place at the end, so a failure leaves the previous folder as it was.
     """

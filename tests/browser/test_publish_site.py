@@ -1,5 +1,7 @@
 """The published course (``make publish``, which ``make test`` runs after ``make test-public``).
 
+Its site is a copy of the public edition, ``_build/public/html``.
+
 Every launch, download and repository link of every page of the public site is resolved to the
 file it opens, in ``_build/publish/`` (what the published branch holds) or in the site itself;
 none holds a solution and none is a source notebook of ``exercises/``. Read from the files (no
@@ -22,10 +24,12 @@ from pdlib import checks
 from pdlib.exercises import BEGIN, STUB, student_notebook
 from pdlib.exercises.grade import grade
 from pdlib.exercises.public import find_solutions_in_site, solution_text
+from pdlib.exercises.publish import PUBLIC_SITE as PUBLIC_SITE_FOLDER
 from pdlib.exercises.publish import is_install_cell, load_settings, package_version, wheel_url
 
 PUBLISHED = ROOT / "_build" / "publish"
 SITE = PUBLISHED / "site"
+PUBLIC_SITE = ROOT / PUBLIC_SITE_FOLDER
 SETTINGS = load_settings(ROOT)
 PAGES = toc_pages()
 NOTEBOOK_PAGES = [p for p in PAGES if (ROOT / f"{p}.ipynb").is_file()]
@@ -143,9 +147,20 @@ def test_nothing_published_holds_a_solution():
         is_install_cell(nbformat.read(p, as_version=4).cells[0]) for p in notebooks)
 
 
+def test_the_published_site_is_the_public_edition():
+    """A copy of the public edition in _build/public/html, file for file (and .nojekyll)."""
+    assert (PUBLIC_SITE / "index.html").is_file(), "no public edition: run `make book SOLUTIONS=0`"
+    public = {p.relative_to(PUBLIC_SITE) for p in PUBLIC_SITE.rglob("*") if p.is_file()}
+    published = {p.relative_to(SITE) for p in SITE.rglob("*") if p.is_file()} - {Path(".nojekyll")}
+    assert published == public, sorted(published ^ public)[:10]
+    differ = [str(rel) for rel in sorted(public)
+              if (SITE / rel).read_bytes() != (PUBLIC_SITE / rel).read_bytes()]
+    assert not differ, differ[:10]
+
+
 def test_the_published_site_is_the_public_build_of_this_run():
     """Built from the latest staging of the public sources (make test-public), with publish.yml's address."""
-    stage = ROOT / "_build" / "public-src"
+    stage = ROOT / "_build" / "public" / "src"
     assert (stage / "_config.yml").is_file(), "no staged public sources: run `make test-public`"
     assert (SITE / "intro.html").stat().st_mtime >= (stage / "_config.yml").stat().st_mtime
     compared = 0
