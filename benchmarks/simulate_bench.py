@@ -7,7 +7,6 @@ solve_ivp at rtol=1e-10, sampled at the same times. Target: pdlib at least 20x f
 
 from __future__ import annotations
 
-
 import numpy as np
 from scipy.integrate import solve_ivp
 

@@ -1,32 +1,15 @@
-"""Shared test fixtures: random particles in every damping regime, and the grader's sandbox rule."""
+"""Shared test fixtures. Helpers that tests import (random particles in every damping regime,
+the grader's sandbox rule) live in ``helpers.py``."""
 
+import inspect
 import os
 
 import matplotlib
 import numpy as np
 import pytest
 
-from pdlib.exercises import sandbox
-
 matplotlib.use("Agg")
 os.environ.setdefault("MPLBACKEND", "Agg")
-
-#: damping ratios spanning the three regimes, near-critical ones included
-ZETAS = (0.0, 0.05, 0.3, 0.9, 1.0 - 1e-8, 1.0, 1.0 + 1e-8, 1.2, 3.0, 40.0)
-
-
-def particles(seed: int, n: int = 4):
-    """``n`` random (m, k, b, x0, v0, x_d, v_d) per damping ratio of :data:`ZETAS`."""
-    rng = np.random.default_rng(seed)
-    out = []
-    for zeta in ZETAS:
-        for _ in range(n):
-            m = rng.uniform(0.2, 5.0)
-            k = rng.uniform(0.5, 200.0)
-            b = zeta * 2.0 * np.sqrt(k * m)
-            x0, v0, x_d, v_d = rng.uniform(-2.0, 2.0, 4)
-            out.append((m, k, b, x0, v0, x_d, v_d))
-    return out
 
 
 @pytest.fixture(autouse=True)
@@ -43,11 +26,25 @@ def rng():
     return np.random.default_rng(12345)
 
 
-def require_sandbox(why_skipped: str = "no sandbox on this machine") -> None:
-    """Skip the calling test or fixture where no sandbox can be made, or fail when
-    ``PDLIB_REQUIRE_SANDBOX=1`` (as in ``.ci/run``) says one must be there."""
-    ok, why = sandbox.available()
-    if not ok:
-        if os.environ.get("PDLIB_REQUIRE_SANDBOX") == "1":
-            pytest.fail(f"PDLIB_REQUIRE_SANDBOX=1 but no sandbox here: {why}")
-        pytest.skip(f"{why_skipped}: {why}")
+#: Test modules that run the grader's sandbox or the grader itself.
+GRADING_MODULES = {"test_sandbox.py", "test_grader.py", "test_grading_attacks.py"}
+
+
+def _grades(item) -> bool:
+    """Whether a test runs the sandbox or the grader (its module, or a call of ``grade(``)."""
+    if item.path.name in GRADING_MODULES:
+        return True
+    function = getattr(item, "function", None)
+    try:
+        return function is not None and "grade(" in inspect.getsource(function)
+    except (OSError, TypeError):
+        return False
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist (``make test-py``: ``-n 2 --dist loadgroup``), every sandbox and
+    grading test runs on one worker, one after another, so that their limits per case and per
+    notebook are measured on a core they do not share with each other."""
+    for item in items:
+        if _grades(item):
+            item.add_marker(pytest.mark.xdist_group("grading"))

@@ -9,7 +9,7 @@ from scipy.integrate import solve_ivp
 import pdlib
 from pdlib import analytic
 
-from conftest import particles
+from helpers import particles
 
 
 def rhs(m, k, b, x_d, v_d):

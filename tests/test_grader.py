@@ -20,7 +20,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
-from conftest import require_sandbox
+from helpers import require_sandbox
 
 from pdlib import checks
 from pdlib.checks import running, transfer

@@ -29,7 +29,7 @@ from types import SimpleNamespace
 
 import nbformat
 import pytest
-from conftest import require_sandbox
+from helpers import require_sandbox
 
 import attack_notebooks as A
 from pdlib import checks

@@ -12,7 +12,7 @@ from scipy.integrate import solve_ivp
 import pdlib
 from pdlib import _validate, integrators, steps
 
-from conftest import particles
+from helpers import particles
 
 METHODS = pdlib.METHODS
 

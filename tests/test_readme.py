@@ -16,7 +16,8 @@ BIN = Path(sys.executable).parent
 
 def commands():
     blocks = re.findall(r"```bash\n(.*?)```", README, flags=re.S)
-    return [line.split("#")[0].strip() for b in blocks for line in b.splitlines() if line.split("#")[0].strip()]
+    lines = [line.split("#")[0].strip() for b in blocks for line in b.splitlines()]
+    return [line for line in lines if line]
 
 
 def make_commands():
@@ -58,8 +59,8 @@ def test_the_editions_build_into_their_own_folders():
     pdf = dry_run("-W", "intro.md", "pdf").stdout
     assert "jupyter-book build . " in full and "_build/public" not in full
     assert "_build/pdf" not in full and "_build/pdf" not in public
-    assert "jupyter-book build _build/public/src " in public and "mv _build/public/src/_build/html" \
-        " _build/public/html" in public
+    assert "jupyter-book build _build/public/src " in public
+    assert "mv _build/public/src/_build/html _build/public/html" in public
     assert "--path-output _build/pdf-build --builder singlehtml" in pdf
     assert "_ext/print_pdf.py _build/pdf-build/_build/singlehtml/intro.html " \
         "_build/pdf/pd-control-course.pdf" in pdf
@@ -83,7 +84,8 @@ def test_the_python_commands_run_as_shown(tmp_path):
         if "grade" in argv:
             subs = tmp_path / "submissions"
             subs.mkdir()
-            nb = nbformat.read(ROOT / "exercises" / "05_desired_velocity_exercises.ipynb", as_version=4)
+            nb = nbformat.read(ROOT / "exercises" / "05_desired_velocity_exercises.ipynb",
+                               as_version=4)
             nbformat.write(nb, subs / "a_05_desired_velocity_exercises.ipynb")
             argv = [str(subs) if a == "submissions/" else a for a in argv]
             argv = [str(tmp_path / a) if a.startswith("report.") else a for a in argv]

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
-from conftest import require_sandbox
+from helpers import require_sandbox
 
 from pdlib.exercises import sandbox
 from pdlib.exercises.sandbox import Limits, available, prepare_matplotlib_cache, run

@@ -10,7 +10,7 @@ from scipy.special import lambertw
 import pdlib
 from pdlib.settling import crossing_time, steps_to_settle, time_to_within
 
-from conftest import particles
+from helpers import particles
 
 
 def _ivp_settling(eps, x0, v0, m, k, b, x_d, t_max):

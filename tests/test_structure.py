@@ -22,12 +22,12 @@ LAYERS = [
     ["integrators", "stability", "settling"],
     ["bvp", "keyframes", "tracking", "arm"],
     ["figures", "checks", "exercises"],
-    ["__init__", "__main__"],
+    ["__init__"],
 ]
 FLOOR = {name: level for level, names in enumerate(LAYERS) for name in names}
 
 #: Command-line entry points, which may import lazily to start fast.
-ENTRY_POINTS = {"pdlib.__main__", "pdlib.exercises.__main__"}
+ENTRY_POINTS = {"pdlib.exercises.__main__"}
 
 MAX_LINES = 600
 
@@ -91,6 +91,14 @@ def _imports():
 
 
 IMPORTS = _imports()
+
+
+def test_every_module_named_here_exists():
+    """The floors and the entry points name only modules of pdlib (no stale name lingers)."""
+    tops = {m.split(".")[1] if "." in m else "__init__" for m in MODULES}
+    assert set(FLOOR) == tops, f"floors without a module: {sorted(set(FLOOR) - tops)}; " \
+        f"modules without a floor: {sorted(tops - set(FLOOR))}"
+    assert ENTRY_POINTS <= set(MODULES), sorted(ENTRY_POINTS - set(MODULES))
 
 
 def test_every_module_has_a_floor():

@@ -1,12 +1,12 @@
 """The student's install: the wheel without extras runs chapter 1's imports.
 
-The wheel is built from this checkout as ``make publish`` builds it and installed (without its dependencies) into a fresh
-virtual environment that sees no site packages. That environment then gets exactly the
-distributions that the wheel's own requirements pull in, without any extra, found by walking
-their ``Requires-Dist`` metadata in the test's environment and linking their files (no download,
-a few seconds). IPython, the notebook runtime the chapters run in, is added the same way, as
-Jupyter, Colab or Binder would have it. The grader's packages must then be missing, and
-``import pdlib`` plus every import of chapter 1 must work.
+The wheel is built from this checkout as ``make publish`` builds it and installed (without its
+dependencies) into a fresh virtual environment that sees no site packages. That environment then
+gets exactly the distributions that the wheel's own requirements pull in, without any extra,
+found by walking their ``Requires-Dist`` metadata in the test's environment and linking their
+files (no download, a few seconds). IPython, the notebook runtime the chapters run in, is added
+the same way, as Jupyter, Colab or Binder would have it. The grader's packages must then be
+missing, and ``import pdlib`` plus every import of chapter 1 must work.
 """
 
 from __future__ import annotations
@@ -14,7 +14,6 @@ from __future__ import annotations
 import importlib.metadata as md
 import json
 import subprocess
-import sys
 import venv
 import zipfile
 from pathlib import Path
@@ -62,7 +61,8 @@ def _requirements(wheel: Path) -> list[Requirement]:
     with zipfile.ZipFile(wheel) as z:
         meta = next(n for n in z.namelist() if n.endswith(".dist-info/METADATA"))
         lines = z.read(meta).decode().splitlines()
-    return [Requirement(line.split(":", 1)[1]) for line in lines if line.startswith("Requires-Dist:")]
+    return [Requirement(line.split(":", 1)[1]) for line in lines
+            if line.startswith("Requires-Dist:")]
 
 
 def _chapter_imports(notebook: Path) -> list[str]:

@@ -15,32 +15,12 @@ import urllib.request
 from pathlib import Path
 
 import pytest
-import yaml
+from built_site import ROOT, SCREENSHOTS, SITE, toc_pages
 from survey import open_offline, survey_page
 
-ROOT = Path(__file__).resolve().parents[2]
-SITE = ROOT / "_build" / "html"
-SCREENSHOTS = ROOT / "_build" / "screenshots"
 CHROMIUM = os.environ.get("PDLIB_CHROMIUM", "/usr/bin/chromium")
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic"]
-
-
-def toc_pages() -> list[str]:
-    """Every document of ``_toc.yml``, as a path relative to the site without suffix."""
-    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
-    pages = [toc["root"]]
-
-    def walk(entries):
-        for entry in entries or []:
-            if "file" in entry:
-                pages.append(entry["file"])
-            walk(entry.get("sections"))
-
-    for part in toc.get("parts", []):
-        walk(part.get("chapters"))
-    walk(toc.get("chapters"))
-    return pages
 
 
 def pytest_collection_modifyitems(config, items):
@@ -66,7 +46,8 @@ def site_url():
         pytest.fail("no built site in _build/html: run `make book` first")
     port = _free_port()
     proc = subprocess.Popen(["make", "--no-print-directory", "serve", f"PORT={port}"], cwd=ROOT,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
     url = f"http://127.0.0.1:{port}/"
     deadline = time.monotonic() + 60
     while True:
@@ -96,12 +77,17 @@ def browser():
 AXE = ROOT / "node_modules" / "axe-core" / "axe.min.js"
 
 
+#: The colour modes each visit at a width measures (axe runs at the desktop width only).
+SCHEMES = {1280: ("light", "dark"), 390: ("light",)}
+
+
 @pytest.fixture(scope="session")
 def survey(browser, site_url):
     """``survey(page, scheme, width)``: the cached record of one visit (see survey.py).
 
-    Chapter pages visited at 1280 px leave a full-page screenshot per colour mode in
-    ``_build/screenshots/``.
+    Each page is visited once per width, and measured in that visit in every mode of
+    :data:`SCHEMES` (another mode asked for costs one more visit). Chapter pages visited at
+    1280 px leave a full-page screenshot per colour mode in ``_build/screenshots/``.
     """
     if not AXE.is_file():
         pytest.fail(f"no axe-core at {AXE}: run `make install` (it runs `npm ci`)")
@@ -109,14 +95,16 @@ def survey(browser, site_url):
     cache = {}
 
     def _survey(page: str, scheme: str = "light", width: int = 1280):
-        key = (page, scheme, width)
-        if key not in cache:
+        if (page, scheme, width) not in cache:
+            schemes = SCHEMES.get(width, ())
+            schemes = schemes if scheme in schemes else (scheme,)
             path = "index.html" if page == toc_pages()[0] else f"{page}.html"
-            shot = (SCREENSHOTS / f"{page.split('/')[-1]}-{scheme}.png"
-                    if page.startswith("chapters/") and width == 1280 else None)
-            cache[key] = survey_page(browser, site_url + path, scheme, width,
-                                     axe_source if width == 1280 else None, shot)
-        return cache[key]
+            shots = ({s: SCREENSHOTS / f"{page.split('/')[-1]}-{s}.png" for s in schemes}
+                     if page.startswith("chapters/") and width == 1280 else None)
+            found = survey_page(browser, site_url + path, schemes, width,
+                                axe_source if width == 1280 else None, shots)
+            cache.update({(page, s, width): record for s, record in found.items()})
+        return cache[(page, scheme, width)]
 
     return _survey
 

@@ -1,9 +1,10 @@
 """One load of a built page, every measurement the page-wide tests need, cached per session.
 
 Loading a page (and waiting for MathJax) is the slow part of the browser tests, so each page is
-opened once per colour mode and viewport width, and everything the tests ask of it is measured
-in that visit: what it requested and logged, its prose and formulas, its figures, its links, how
-wide it is, and axe-core's verdict. The tests then assert on the record.
+opened once per viewport width, and everything the tests ask of it is measured in that visit, in
+each colour mode in turn (switched as a reader's toggle switches it): what it requested and
+logged, its prose and formulas, its figures, its links, how wide it is, and axe-core's verdict.
+The tests then assert on the record.
 """
 
 from __future__ import annotations
@@ -17,7 +18,8 @@ SIDEWAYS = """() => {
     const page = document.documentElement.clientWidth;
     const scrolls = el => ['auto', 'scroll'].includes(getComputedStyle(el).overflowX);
     const inScroller = el => { for (let p = el; p && p !== document.body; p = p.parentElement)
-                                   if (scrolls(p) && p.getBoundingClientRect().right <= page + 1) return true;
+                                   if (scrolls(p) && p.getBoundingClientRect().right <= page + 1)
+                                       return true;
                                return false; };
     const describe = el => `${el.tagName.toLowerCase()}.${[...el.classList].join('.')} `
                            + `"${(el.textContent || '').trim().slice(0, 50)}"`;
@@ -102,7 +104,8 @@ def open_offline(browser, url, scheme, width, log):
 
     def route(r):
         host = r.request.url.split("/")[2] if "://" in r.request.url else ""
-        if r.request.url.startswith(("data:", "blob:")) or host.split(":")[0] in ("127.0.0.1", "localhost"):
+        local = host.split(":")[0] in ("127.0.0.1", "localhost")
+        if r.request.url.startswith(("data:", "blob:")) or local:
             r.continue_()
         else:
             log.external.append(r.request.url)
@@ -119,23 +122,42 @@ def open_offline(browser, url, scheme, width, log):
     return ctx, pg
 
 
-def survey_page(browser, url, scheme, width, axe_source, screenshot=None) -> Survey:
-    """Open ``url`` offline in a fresh context, measure it, optionally screenshot it, close it."""
-    record = Survey()
-    ctx, pg = open_offline(browser, url, scheme, width, record)
+NEXT_FRAME = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))"
+
+
+def survey_page(browser, url, schemes, width, axe_source, screenshots=None) -> dict:
+    """Open ``url`` offline once, measure it in each colour mode of ``schemes`` in turn (and
+    optionally screenshot it: ``screenshots`` maps a mode to its file), close it.
+
+    The page is loaded in the first mode; each further mode is switched to in the same visit, as
+    a reader's toggle does (the theme's ``data-theme`` and the ``prefers-color-scheme`` media
+    feature both change). Returns ``{scheme: Survey}``; what the visit requested and logged is
+    in each record.
+    """
+    schemes, screenshots = tuple(schemes), screenshots or {}
+    log = Survey()
+    ctx, pg = open_offline(browser, url, schemes[0], width, log)
+    records = {}
     try:
-        pg.evaluate(f"document.documentElement.dataset.theme = '{scheme}';"
-                    f"localStorage.setItem('theme', '{scheme}');")
-        record.theme = pg.evaluate("document.documentElement.dataset.theme")
-        record.reading = pg.evaluate(READING)
-        record.sideways = pg.evaluate(SIDEWAYS)
-        record.see_through = pg.evaluate(SEE_THROUGH)
-        if screenshot is not None:
-            screenshot.parent.mkdir(parents=True, exist_ok=True)
-            pg.screenshot(path=str(screenshot), full_page=True)
-        if axe_source is not None:
-            pg.add_script_tag(content=axe_source)
-            record.axe = pg.evaluate(AXE_RUN)
+        for scheme in schemes:
+            record = Survey(external=log.external, failed=log.failed,
+                            console_errors=log.console_errors)
+            pg.emulate_media(color_scheme=scheme)
+            pg.evaluate(f"document.documentElement.dataset.theme = '{scheme}';"
+                        f"localStorage.setItem('theme', '{scheme}');")
+            pg.evaluate(NEXT_FRAME)  # styles and the lab's canvases follow the mode
+            record.theme = pg.evaluate("document.documentElement.dataset.theme")
+            record.reading = pg.evaluate(READING)
+            record.sideways = pg.evaluate(SIDEWAYS)
+            record.see_through = pg.evaluate(SEE_THROUGH)
+            if scheme in screenshots:
+                screenshots[scheme].parent.mkdir(parents=True, exist_ok=True)
+                pg.screenshot(path=str(screenshots[scheme]), full_page=True)
+            if axe_source is not None:
+                if not pg.evaluate("typeof window.axe !== 'undefined'"):
+                    pg.add_script_tag(content=axe_source)
+                record.axe = pg.evaluate(AXE_RUN)
+            records[scheme] = record
     finally:
         ctx.close()
-    return record
+    return records

@@ -393,7 +393,7 @@ def test_lab_loads_offline_without_errors_in_light_and_dark(open_page, scheme):
     assert colours["text"] == probe, colours
     lum = [int(v) for v in colours["background"].replace("rgba(", "").replace("rgb(", "").rstrip(")").split(",")[:3]]
     assert (sum(lum) / 3 > 128) == (scheme == "light"), colours
-    from conftest import SCREENSHOTS
+    from built_site import SCREENSHOTS
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
     page.locator("div.pdlab").first.screenshot(path=str(SCREENSHOTS / f"pd_lab-{scheme}.png"))
 

@@ -15,7 +15,7 @@ import subprocess
 
 import pytest
 
-from conftest import ROOT, toc_pages
+from built_site import ROOT, toc_pages
 from pdlib.exercises.public import solution_text
 
 PDF = ROOT / "_build" / "pdf" / "pd-control-course.pdf"

@@ -19,7 +19,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from conftest import ROOT, toc_pages
+from built_site import ROOT, toc_pages
 from pdlib import checks
 from pdlib.exercises import BEGIN, STUB, student_notebook
 from pdlib.exercises.grade import grade

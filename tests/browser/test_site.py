@@ -7,7 +7,7 @@ import re
 
 import pytest
 
-from conftest import ROOT, SCREENSHOTS, toc_pages
+from built_site import ROOT, SCREENSHOTS, SITE, toc_pages
 
 PAGES = toc_pages()
 CHAPTERS = [p for p in PAGES if p.startswith("chapters/")]
@@ -115,7 +115,7 @@ def test_chapters_and_exercises_link_each_other(survey):
 
 
 def test_embedded_animation_plays(open_page):
-    site = ROOT / "_build" / "html"
+    site = SITE
     pages = [p for p in CHAPTERS if 'class="animation"' in (site / html_path(p)).read_text()]
     assert pages, "no chapter embeds an animation"
     pg, log = open_page(html_path(pages[0]))
