@@ -28,6 +28,8 @@ def rng():
 
 #: Test modules that run the grader's sandbox or the grader itself.
 GRADING_MODULES = {"test_sandbox.py", "test_grader.py", "test_grading_attacks.py"}
+#: Test modules whose session fixtures are heavy (a wheel, a published folder): built once.
+PUBLISHING_MODULES = {"test_publish.py"}
 
 
 def _grades(item) -> bool:
@@ -44,7 +46,10 @@ def _grades(item) -> bool:
 def pytest_collection_modifyitems(config, items):
     """Under pytest-xdist (``make test-py``: ``-n 2 --dist loadgroup``), every sandbox and
     grading test runs on one worker, one after another, so that their limits per case and per
-    notebook are measured on a core they do not share with each other."""
+    notebook are measured on a core they do not share with each other; the publishing tests run
+    on one worker too, so that their shared fixtures are built once."""
     for item in items:
         if _grades(item):
             item.add_marker(pytest.mark.xdist_group("grading"))
+        elif item.path.name in PUBLISHING_MODULES:
+            item.add_marker(pytest.mark.xdist_group("publishing"))

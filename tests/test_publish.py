@@ -171,7 +171,7 @@ def test_no_restart_is_asked_when_nothing_loaded_changed(monkeypatch):
 
 # --- the published folder, from a stand-in site -----------------------------------------------
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def published(tmp_path_factory):
     base = tmp_path_factory.mktemp("publish")
     site = base / "html"

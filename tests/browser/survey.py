@@ -122,7 +122,21 @@ def open_offline(browser, url, scheme, width, log):
     return ctx, pg
 
 
-NEXT_FRAME = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))"
+# After a switch of colour mode: wait until the page's colours hold still over two frames (a
+# transition of the theme would otherwise be measured half way).
+SETTLED = """async () => {
+    const frame = () => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)));
+    const colours = () => [document.body, document.querySelector('article.bd-article')]
+        .filter(Boolean)
+        .map(el => getComputedStyle(el).backgroundColor + getComputedStyle(el).color).join();
+    let before = colours();
+    for (let i = 0; i < 50; i++) {
+        await frame();
+        const now = colours();
+        if (now === before) return;
+        before = now;
+    }
+}"""
 
 
 def survey_page(browser, url, schemes, width, axe_source, screenshots=None) -> dict:
@@ -145,7 +159,7 @@ def survey_page(browser, url, schemes, width, axe_source, screenshots=None) -> d
             pg.emulate_media(color_scheme=scheme)
             pg.evaluate(f"document.documentElement.dataset.theme = '{scheme}';"
                         f"localStorage.setItem('theme', '{scheme}');")
-            pg.evaluate(NEXT_FRAME)  # styles and the lab's canvases follow the mode
+            pg.evaluate(SETTLED)  # styles and the lab's canvases follow the mode
             record.theme = pg.evaluate("document.documentElement.dataset.theme")
             record.reading = pg.evaluate(READING)
             record.sideways = pg.evaluate(SIDEWAYS)
