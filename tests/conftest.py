@@ -49,7 +49,7 @@ def pytest_collection_modifyitems(config, items):
     notebook are measured on a core they do not share with each other; the publishing tests run
     on one worker too, so that their shared fixtures are built once."""
     for item in items:
-        if _grades(item):
-            item.add_marker(pytest.mark.xdist_group("grading"))
-        elif item.path.name in PUBLISHING_MODULES:
+        if item.path.name in PUBLISHING_MODULES:  # its one grading test uses their fixture
             item.add_marker(pytest.mark.xdist_group("publishing"))
+        elif _grades(item):
+            item.add_marker(pytest.mark.xdist_group("grading"))
