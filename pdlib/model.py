@@ -89,6 +89,38 @@ def damping_ratio_unchecked(m, k, b):
         return np.where(bc > 0, b / np.where(bc > 0, bc, 1.0), np.where(b > 0, np.inf, 0.0))
 
 
+def is_critical(m, k, b, rtol=CRITICAL_RTOL):
+    """Whether the damping ``b`` is critical: within relative ``rtol`` of :math:`2\\sqrt{k m}`.
+
+    The one home of the critical-damping rule, :math:`|b - 2\\sqrt{k m}| \\le`
+    ``rtol`` :math:`\\cdot 2\\sqrt{k m}`; :func:`regime`, :func:`pdlib.settling.crossing_time` and
+    the exercise checks all decide with it. Arguments are trusted (the callers validate them);
+    arrays broadcast and give an array of booleans. Without a spring (``k == 0``) no damping is
+    critical but ``b == 0``.
+
+    Parameters
+    ----------
+    m, k, b : float or array_like
+        Mass, stiffness and damping.
+    rtol : float, optional
+        The relative band; :data:`CRITICAL_RTOL` by default (a wider one describes a mistake).
+
+    Returns
+    -------
+    bool or numpy.ndarray of bool
+
+    Examples
+    --------
+    >>> is_critical(1.0, 4.0, 4.0), is_critical(1.0, 4.0, 4.0 * (1 + 1e-8))
+    (True, False)
+    >>> bool(is_critical(1.0, 4.0, 4.0 * (1 + 1e-8), rtol=1e-7))
+    True
+    """
+    bc = critical_damping_unchecked(m, k)
+    out = np.abs(np.asarray(b, dtype=float) - bc) <= rtol * np.maximum(bc, np.finfo(float).tiny)
+    return bool(out) if np.ndim(out) == 0 else out
+
+
 def regime(m, k, b):
     """Which of the three cases of the paper's Figure 1 the particle is in.
 
@@ -103,8 +135,7 @@ def regime(m, k, b):
     """
     m, k, b = _validate.particle(m, k, b)
     bc = critical_damping_unchecked(m, k)
-    critical = np.abs(b - bc) <= CRITICAL_RTOL * np.maximum(bc, np.finfo(float).tiny)
-    out = np.where(critical, "critical", np.where(b > bc, "overdamped", "underdamped"))
+    out = np.where(is_critical(m, k, b), "critical", np.where(b > bc, "overdamped", "underdamped"))
     return _validate.unwrap(out, str)
 
 

@@ -42,7 +42,7 @@ from scipy.optimize import elementwise
 
 from . import _validate
 from .analytic import flow, modes
-from .model import CRITICAL_RTOL, critical_damping_unchecked
+from .model import is_critical
 from .stability import is_stable_unchecked
 from .steps import check_method, update_coefficients
 
@@ -324,9 +324,8 @@ def _crossing_time(e0, v0, m, k, b):
     a, w = np.abs(e0), side * v0
     md = modes(m, k, b)
     sigma, d2 = md.sigma, md.d2
-    bc = critical_damping_unchecked(m, k)
     spring = k > 0
-    critical = spring & (np.abs(b - bc) <= CRITICAL_RTOL * bc)  # the rule of pdlib.regime
+    critical = spring & is_critical(m, k, b)  # the rule of pdlib.regime
     under = spring & ~critical & (d2 < 0)
     over = spring & ~critical & (d2 > 0)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
