@@ -8,64 +8,36 @@ tolerance. It then
 - prints "not attempted yet" when the function still raises ``NotImplementedError`` (the
   student version of a notebook runs top to bottom);
 - otherwise raises :class:`CheckFailed`, whose message names the case, what was expected and
-  what came back, and, when the answer matches a known mistake, which misconception it shows.
-
-Every outcome is also appended as one JSON line to the file named by the environment variable
-``PDLIB_CHECK_RESULTS``, if it is set; the grader (``python -m pdlib.exercises grade``) reads it.
+  what came back, and, when a known mistake explains every answer, which misconception it is.
 
 Checked questions (:mod:`pdlib.checks.questions`) sit beside the functions:
 ``pdlib.checks.choice(question_id, answer)`` for a multiple choice and
 ``pdlib.checks.number(question_id, value)`` for a number, with the same three outcomes.
+
+The engine (:mod:`~pdlib.checks.engine`) and the one registry of items
+(:mod:`~pdlib.checks.registry`) are apart from the content: one module per exercise notebook
+in :mod:`pdlib.checks.content`. A check takes its time limit per case as an argument,
+``pdlib.checks.steady_state(f, timeout=10)``; :data:`CASE_TIMEOUT` is the default.
 """
 
 from __future__ import annotations
 
-import sys
-import types
-
-from . import engine
-from .catalogue import (
-    CATALOGUE,
-    arrival_stiffness,
-    computed_torque,
-    critical_damping,
-    critically_damped_position,
-    damping_regime,
-    max_stable_dt,
-    pd_force,
-    semi_implicit_euler_step,
-    steady_state,
-    time_to_within,
+from . import content, engine, registry  # noqa: F401
+from .cells import cell_name  # noqa: F401
+from .engine import (  # noqa: F401
+    CASE_TIMEOUT,
+    STATUSES,
+    Case,
+    CheckFailed,
+    Exercise,
+    Mistake,
+    case,
 )
-from .arrival import slowest_segment, stiffness_for_deadline
-from .engine import RESULTS_ENV, STATUSES, Case, CheckFailed, Exercise, Mistake
-from .hold import held_swing_lag
-from .joints import inertia_scaled_gains
-from .offset import position_with_target
-from .sag import pendulum_rest_angle
-from .stable_pd import stable_pd_max_stiffness
-from .stepping import semi_implicit_max_dt
-from .timing import ExerciseWithInfinity, crossing_time, setpoint_for_end_velocity
-from .tracking import feedforward_target, ramp_lag
-from . import question_bank
-from .questions import QUESTIONS, Hint, Question, choice, number
+from .questions import Hint, Question, choice, number  # noqa: F401
+from .registry import CATALOGUE, ITEMS, QUESTIONS, Item, register  # noqa: F401
 
-
-class _ChecksModule(types.ModuleType):
-    """``pdlib.checks.CASE_TIMEOUT`` reads and sets the engine's time limit per case (seconds)."""
-
-    @property
-    def CASE_TIMEOUT(self) -> float:
-        return engine.CASE_TIMEOUT
-
-    @CASE_TIMEOUT.setter
-    def CASE_TIMEOUT(self, seconds: float) -> None:
-        engine.CASE_TIMEOUT = seconds
-
-    def __dir__(self):
-        return sorted({*super().__dir__(), "CASE_TIMEOUT"})
-
-
-sys.modules[__name__].__class__ = _ChecksModule
+# Every registered exercise is also ``pdlib.checks.<name>``: a new content module (and its
+# import line in pdlib.checks.content) is all a new notebook's checks need.
+globals().update(CATALOGUE)
 
 __all__ = ["CheckFailed", "CATALOGUE", "STATUSES", *CATALOGUE]

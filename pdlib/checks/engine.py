@@ -1,10 +1,12 @@
 """The checking engine: run a student's function on an exercise's cases and report.
 
-:class:`Exercise` calls the function on each :class:`Case` under a time limit of
-:data:`CASE_TIMEOUT` seconds, compares the answers with the reference at the exercise's
-tolerance, names a known :class:`Mistake` when one explains the answer, prints or raises
-:class:`CheckFailed`, and records every outcome as one JSON line in the file named by
-:data:`RESULTS_ENV`, if that environment variable is set.
+:class:`Exercise` calls the function on each :class:`Case` (made with :func:`case`) under a
+time limit per case (``timeout``, :data:`CASE_TIMEOUT` seconds by default), compares the
+answers with the reference at the exercise's tolerance, names a known :class:`Mistake` only
+when it explains the answers (:meth:`Exercise.explaining_mistake`), and prints or raises
+:class:`CheckFailed`. Warnings the student's code raises during a check are summed up in one
+line (:func:`warnings_line`); a notebook cell is named as the student sees it
+(:func:`pdlib.checks.cells.cell_name`).
 
 Answers are accepted in the forms :data:`RETURN_RULES` states. Values in messages are
 abbreviated: a sequence of more than :data:`PREVIEW_ITEMS` numbers shows only its ends.
@@ -19,24 +21,27 @@ Examples
 
 from __future__ import annotations
 
-import json
-import os
+import linecache
+import math
+import warnings
 import zlib
 from dataclasses import dataclass, field
-from typing import Any, Callable, NamedTuple
+from typing import Any, Callable, ClassVar, NamedTuple
 
 import numpy as np
 
-from .running import Outcome, run_cases
+from .cells import cell_name, cell_source
+from .running import Outcome, _execution_count, _is_library, run_cases
 from .transfer import Refused
 
-#: Seconds a single case may run before it is stopped and reported as too slow.
+#: Seconds a single case may run before it is stopped, unless a check is given ``timeout``.
 CASE_TIMEOUT = 3.0
 
-#: Environment variable naming the file where outcomes are recorded (JSON lines).
-RESULTS_ENV = "PDLIB_CHECK_RESULTS"
+#: Verdicts: ``review`` is the grader's (scored as judged, listed for the instructor).
+STATUSES = ("passed", "failed", "not attempted", "error", "flagged", "review")
 
-STATUSES = ("passed", "failed", "not attempted", "error", "flagged")
+#: Fewest cases on which a mistake must differ from the reference before a hint names it.
+MIN_TELLING_CASES = 2
 
 #: The forms an answer may take, as every exercise's docstring states them (and the checks accept).
 RETURN_RULES = (
@@ -65,13 +70,6 @@ class CheckFailed(AssertionError):
 
     def _render_traceback_(self):  # IPython shows this instead of a traceback
         return [str(self)]
-
-
-def _record(exercise: str, status: str, message: str) -> None:
-    path = os.environ.get(RESULTS_ENV)
-    if path:
-        with open(path, "a", encoding="utf-8") as fh:
-            fh.write(json.dumps({"exercise": exercise, "status": status, "message": message}) + "\n")
 
 
 def _clip(text: str) -> str:
@@ -234,18 +232,53 @@ class Case:
         return ", ".join(f"{k}={_fmt(v)}" for k, v in self.kwargs.items())
 
 
+def case(**kwargs) -> Case:
+    """One case of an exercise, its arguments by name in the exercise's order.
+
+    Examples
+    --------
+    >>> str(case(m=2.0, k=8.0))
+    'm=2.0, k=8.0'
+    """
+    return Case(kwargs)
+
+
 @dataclass(frozen=True)
 class Mistake:
-    """A known wrong answer, written as a function, and the hint it deserves."""
+    """A known wrong answer, written as a function, and the hint it deserves.
+
+    ``detail``, if given, is called with the failing :class:`Case` and its text follows the
+    hint (for example the regime of the failing case, where a formula is used outside it).
+    """
 
     name: str
     func: Callable
     hint: str
+    detail: Callable[[Case], str] | None = None
+
+    def message(self, failing: Case) -> str:
+        """The hint, with the failing case's detail when the mistake has one."""
+        return self.hint + (f" {self.detail(failing)}" if self.detail else "")
+
+
+def _quiet(func, *args):
+    """``func(*args)`` with numpy's floating-point warnings silenced (a mistake's own NaN)."""
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return func(*args)
 
 
 @dataclass
 class Exercise:
-    """One exercise: its signature, reference, cases, comparison and known mistakes."""
+    """One exercise: its signature, reference, cases, comparison and known mistakes.
+
+    The attributes below the first six are keywords. ``allow_infinity`` accepts ``math.inf``
+    as an answer, which matches ``math.inf`` and nothing else (NaN and ``-inf`` stay not
+    finite); ``answer`` says in the exercise's words what is returned (``"the gains (k, b)"``),
+    for the messages on a wrong type. ``rtol = atol = 0`` compares exactly (an index).
+    """
+
+    family: ClassVar[str] = "exercise"
 
     name: str
     params: tuple[str, ...]
@@ -263,6 +296,10 @@ class Exercise:
     forbidden: tuple[str, ...] = ()
     #: Whether a solution may use the Lambert W function (a complex answer then names ``.real``).
     lambert_w: bool = False
+    #: Whether ``math.inf`` is an answer (it matches ``math.inf`` only).
+    allow_infinity: bool = False
+    #: What the function returns, in the exercise's words, for messages on a wrong type.
+    answer: str = ""
 
     def cases(self, seed: int | None = None) -> list[Case]:
         """The cases: fixed ones plus random ones from ``seed``.
@@ -271,8 +308,12 @@ class Exercise:
         the grader passes a fresh seed for every grading run.
         """
         key = sum(map(ord, self.name))
-        rng = np.random.default_rng(key if seed is None else [int(seed), zlib.crc32(self.name.encode())])
+        rng = np.random.default_rng(key if seed is None
+                                    else [int(seed), zlib.crc32(self.name.encode())])
         return self.make_cases(rng)
+
+    def _expected_words(self) -> str:
+        return f"{self.answer}: " if self.answer else ""
 
     def _shape_problem(self, got, expected) -> str | None:
         """Describe a wrong type or shape, or return None when the form is right.
@@ -280,27 +321,44 @@ class Exercise:
         The forms accepted are those of :data:`RETURN_RULES`.
         """
         refused = _refused(got)
+        if refused in ("dict", "set", "frozenset") and self.kind in ("pair", "float"):
+            shape = "two numbers" if self.kind == "pair" else "a single number"
+            names = self.answer or ("a tuple of two numbers" if self.kind == "pair" else "a number")
+            return (f"your function returned a {refused}; the exercise asks for {names} "
+                    f"({shape}, in that order): return the values themselves, as a tuple "
+                    f"(return a, b), not a {refused} of them")
         if refused:
             return (f"your function returned an instance of {refused}, which is not plain data: "
                     f"return Python or numpy numbers, strings, tuples, lists or numpy arrays")
         if self.kind == "str":
             if not isinstance(got, str):
-                return f"expected a string (one of {', '.join(map(repr, self.choices))}), got {_what(got)}"
+                return (f"expected {self._expected_words()}a string (one of "
+                        f"{', '.join(map(repr, self.choices))}), got {_what(got)}")
             if got not in self.choices:
                 return f"expected one of {', '.join(map(repr, self.choices))}, got {got!r}"
             return None
         if self.kind == "float":
-            return _number_problem(got, self.lambert_w)
-        if self.kind == "pair":
-            return _pair_problem(got, self.lambert_w)
-        if self.kind == "array":
-            return _array_problem(got, np.shape(expected), self.lambert_w)
-        raise AssertionError(self.kind)
+            problem = _number_problem(got, self.lambert_w)
+        elif self.kind == "pair":
+            problem = _pair_problem(got, self.lambert_w)
+        elif self.kind == "array":
+            problem = _array_problem(got, np.shape(expected), self.lambert_w)
+        else:
+            raise AssertionError(self.kind)
+        if problem and problem.startswith("expected ") and self.answer:
+            problem = f"expected {self.answer}, that is " + problem[len("expected "):]
+        return problem
 
     def _values(self, answer) -> np.ndarray:
         if self.kind == "pair":
-            return np.array([float(answer[0]), float(answer[1])])
-        return np.asarray(answer, dtype=float)
+            values = np.array([float(answer[0]), float(answer[1])])
+        else:
+            values = np.asarray(answer, dtype=float)
+        if not self.allow_infinity:
+            return values
+        # (finite part, whether +inf): +inf matches +inf only; NaN and -inf stay not finite
+        never = values == math.inf
+        return np.stack([np.where(never, 0.0, values), never.astype(float)])
 
     def _within(self, got, expected, rtol: float) -> bool:
         g, e = self._values(got), self._values(expected)
@@ -310,6 +368,27 @@ class Exercise:
         if self.kind == "str":
             return got == expected
         return self._within(got, expected, self.rtol)
+
+    def _finite(self, answer) -> bool:
+        return self.kind == "str" or bool(np.all(np.isfinite(self._values(answer))))
+
+    def same_answer(self, a, b) -> bool:
+        """Whether two answers agree at this exercise's tolerance (NaN agrees with NaN).
+
+        Answers of a wrong form agree with nothing.
+        """
+        if self._shape_problem(a, b) or self._shape_problem(b, a):
+            return False
+        if self.kind == "str":
+            return a == b
+        va, vb = self._values(a), self._values(b)
+        if va.shape != vb.shape:
+            return False
+        nan_a, nan_b = np.isnan(va), np.isnan(vb)
+        if np.any(nan_a != nan_b):
+            return False
+        ok = np.abs(va - vb) <= self.atol + self.rtol * np.abs(vb)
+        return bool(np.all(ok | nan_a))
 
     def _close(self, got, expected) -> bool:
         """Whether a wrong number is within :data:`CLOSE_RTOL`, far tighter than a real mistake."""
@@ -325,30 +404,54 @@ class Exercise:
                 f"or of a time step too coarse: tighten the tolerance or the step, or use the "
                 f"closed form.")
 
-    def _hint(self, case: Case, got, answers) -> str | None:
-        """The hint of the known mistake that explains the student's answers best.
+    def telling_cases(self, mistake: Mistake, cases: list[Case]) -> list[int]:
+        """Indices of the cases on which ``mistake`` and the reference differ.
 
-        A mistake must reproduce the wrong answer on the failing case; among those, the one that
-        also reproduces the student's answers on the most other cases wins (two mistakes can
-        agree on one case and differ on the next). ``answers`` pairs each case with the value
-        the student's function returned on it.
+        A mistake that raises, or gives an answer of another form, differs there too.
         """
-        candidates = [mk for mk in self.mistakes if self._same(case, mk.func, got)]
-        if len(candidates) <= 1:
-            return candidates[0].hint if candidates else None
-        return max(candidates, key=lambda mk: sum(self._same(c, mk.func, a) for c, a in answers)).hint
+        out = []
+        for i, c in enumerate(cases):
+            expected = _quiet(c.call, self.reference)
+            try:
+                wrong = _quiet(c.call, mistake.func)
+            except Exception:
+                out.append(i)
+                continue
+            if not self.same_answer(wrong, expected):
+                out.append(i)
+        return out
 
-    def _same(self, case: Case, func, got) -> bool:
-        """Whether ``func`` gives the answer ``got`` on ``case``."""
-        try:
-            wrong = case.call(func)
-        except Exception:
-            return False
-        return self._shape_problem(wrong, got) is None and self._shape_problem(got, wrong) is None \
-            and self._matches(got, wrong)
+    def explaining_mistake(self, cases: list[Case], outcomes: list[Outcome]) -> Mistake | None:
+        """The catalogued mistake that explains the student's answers, or None.
+
+        A mistake explains them only when the student's answer equals the mistake's on *every*
+        case where the mistake and the reference differ (a mistake that raises is matched by a
+        function that raises), with at least :data:`MIN_TELLING_CASES` such cases. One case
+        where they coincide by chance (m = k = 1, x0 = 0, k = b) is never enough.
+        """
+        for mistake in self.mistakes:
+            telling = 0
+            for c, outcome in zip(cases, outcomes):
+                expected = _quiet(c.call, self.reference)
+                try:
+                    wrong = _quiet(c.call, mistake.func)
+                except Exception:
+                    telling += 1
+                    if outcome.kind != "raised":
+                        break
+                    continue
+                if self.same_answer(wrong, expected):
+                    continue
+                telling += 1
+                if outcome.kind != "value" or not self.same_answer(outcome.value, wrong):
+                    break
+            else:
+                if telling >= MIN_TELLING_CASES:
+                    return mistake
+        return None
 
     def tolerance(self) -> str:
-        if self.kind == "str":
+        if self.kind == "str" or self.rtol == self.atol == 0:
             return "exactly"
         return f"to within relative {_num(self.rtol)}, absolute {_num(self.atol)}"
 
@@ -362,61 +465,84 @@ class Exercise:
         at = index[0] if len(index) == 1 else index
         return f"\n  worst at index {at}: expected {_fmt(e[index])}, got {_fmt(g[index])}"
 
-    def __call__(self, student) -> None:
-        """Check ``student`` on the fixed cases: print the verdict, or raise :class:`CheckFailed`."""
+    def check(self, student, timeout: float = CASE_TIMEOUT) -> None:
+        """:class:`~pdlib.checks.registry.Item`'s check: the same as calling the exercise."""
+        self(student, timeout=timeout)
+
+    def __call__(self, student, timeout: float = CASE_TIMEOUT) -> None:
+        """Check ``student`` on the fixed cases: print the verdict, or raise :class:`CheckFailed`.
+
+        Parameters
+        ----------
+        student : callable
+            The student's function.
+        timeout : float, optional
+            Seconds each case may run (:data:`CASE_TIMEOUT` by default).
+        """
         head = f"✘ {self.name} is not right yet."
         if not callable(student):
-            message = (f"{head}\nThe check needs your function itself: call "
-                       f"pdlib.checks.{self.name}({self.name}), without parentheses after "
-                       f"the name; got {_what(student)}.")
-            _record(self.name, "failed", message)
-            raise CheckFailed(message)
+            raise CheckFailed(f"{head}\nThe check needs your function itself: call "
+                              f"pdlib.checks.{self.name}({self.name}), without parentheses after "
+                              f"the name; got {_what(student)}.")
+        if not (isinstance(timeout, (int, float)) and not isinstance(timeout, bool)
+                and math.isfinite(timeout) and timeout > 0):
+            raise ValueError(f"timeout must be a finite number of seconds > 0, got {timeout!r}")
         cases = self.cases()
-        verdict = self.judge(cases, run_cases(student, [c.args() for c in cases], CASE_TIMEOUT))
-        _record(self.name, verdict.status, verdict.message)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            outcomes = run_cases(student, [c.args() for c in cases], timeout)
+        verdict = self.judge(cases, outcomes, timeout=timeout)
+        note = warnings_line(caught)
+        message = verdict.message + (f"\nYour code raised {note}" if note else "")
         if verdict.status in ("passed", "not attempted"):
-            print(verdict.message)
+            print(message)
             return
-        raise CheckFailed(verdict.message, status=verdict.status)
+        raise CheckFailed(message, status=verdict.status)
 
-    def judge(self, cases: list[Case], outcomes: list[Outcome]) -> "Verdict":
+    def judge(self, cases: list[Case], outcomes: list[Outcome],
+              timeout: float = CASE_TIMEOUT) -> "Verdict":
         """The verdict on a student's outcomes, one per case, against the reference.
 
         Runs wherever the reference runs: the in-notebook check calls it in the student's
         kernel, the grader in its own process on outcomes sent back from the submission's kernel.
         ``not attempted`` only when every case raised ``NotImplementedError``; otherwise the
         first case that went wrong decides the message. A function that raised is shown with
-        the line of its own code that raised (:meth:`Outcome.where`).
+        the line of its own code that raised, in the cell named as the student sees it.
+        ``timeout`` is the limit per case the outcomes were obtained with (for the message).
         """
         head = f"✘ {self.name} is not right yet."
         if outcomes and all(o.kind == "missing" for o in outcomes):
             return Verdict("error", f"{head}\nThe notebook defines no function named {self.name}.")
         if all(o.kind == "not implemented" for o in outcomes):
             return Verdict("not attempted", f"… {self.name}: not attempted yet. Replace the line "
-                           f"raise NotImplementedError(...) with your solution, then run this cell again.")
-        answers = [(c, o.value) for c, o in zip(cases, outcomes) if o.kind == "value"]
-        for case, outcome in zip(cases, outcomes):
-            call = f"{self.name}({case})"
+                           f"raise NotImplementedError(...) with your solution, then run this "
+                           f"cell again.")
+        for case_, outcome in zip(cases, outcomes):
+            call = f"{self.name}({case_})"
             if outcome.kind == "not implemented":
-                return Verdict("failed", f"{head}\nFor {call} your function raised NotImplementedError, "
-                               f"though it answers other cases: the solution is incomplete.")
+                return Verdict("failed", f"{head}\nFor {call} your function raised "
+                               f"NotImplementedError, though it answers other cases: the "
+                               f"solution is incomplete.")
             if outcome.kind == "too slow":
-                return Verdict("failed", f"{head}\nFor {call} your function was still running after "
-                               f"{CASE_TIMEOUT:g} s and was stopped. Look for a loop that never "
+                return Verdict("failed", f"{head}\nFor {call} your function was still running "
+                               f"after {timeout:g} s and was stopped. Look for a loop that never "
                                f"ends, or a very small time step.")
             if outcome.kind == "raised":
-                where = outcome.where()
+                where = _where(outcome)
                 return Verdict("error", f"{head}\nFor {call} your function raised {outcome.error}"
                                + (f"\n  at {where}" if where else ""))
-            got, expected = outcome.value, case.call(self.reference)
+            got, expected = outcome.value, case_.call(self.reference)
             problem = self._shape_problem(got, expected)
             if problem:
                 return Verdict("failed", f"{head}\nFor {call} {problem}.")
-            if self.kind != "str" and not np.all(np.isfinite(self._values(got))):
+            if not self._finite(got):
+                mistake = self.explaining_mistake(cases, outcomes)
                 return Verdict("failed", f"{head}\nFor {call} your function returned {_fmt(got)}, "
-                               f"which is not finite (NaN or infinity); expected {_fmt(expected)}.")
+                               f"which is not finite (NaN or infinity); expected {_fmt(expected)}."
+                               + (f"\nHint: {mistake.message(case_)}" if mistake else ""))
             if not self._matches(got, expected):
-                hint = self._hint(case, got, answers)
+                mistake = self.explaining_mistake(cases, outcomes)
+                hint = mistake.message(case_) if mistake else None
                 if hint is None and self._close(got, expected):
                     hint = self._close_hint()
                 lines = [head, f"For {call}",
@@ -427,7 +553,64 @@ class Exercise:
                 if hint:
                     lines.append(f"Hint: {hint}")
                 return Verdict("failed", "\n".join(lines))
-        return Verdict("passed", f"✔ {self.name}: all {len(cases)} cases passed ({self.tolerance()}).")
+        return Verdict("passed", f"✔ {self.name}: all {len(cases)} cases passed "
+                                 f"({self.tolerance()}).")
+
+
+def _where(outcome: Outcome) -> str:
+    """``'In [4] (def f(x):), line 3: return x / 0'``, or ``''`` when the line is unknown."""
+    if not outcome.line:
+        return ""
+    cell = f"{cell_name(outcome.cell, cell_source(outcome.cell))}, " if outcome.cell else ""
+    return f"{cell}line {outcome.line}: {outcome.code.strip()}"
+
+
+def warnings_line(caught: list[warnings.WarningMessage]) -> str:
+    """The warnings raised during a check as one line, or ``''`` when there were none.
+
+    Grouped by category, with their distinct messages and where the first one was raised
+    (the cell as the student sees it, when the line is in a notebook cell).
+
+    Examples
+    --------
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     for _ in range(3):
+    ...         _ = np.exp(np.array([1000.0]))
+    >>> warnings_line(caught).split(", first at")[0]
+    '3 RuntimeWarnings: overflow encountered in exp'
+    """
+    if not caught:
+        return ""
+    counts: dict[str, int] = {}
+    texts: dict[str, list[str]] = {}
+    for w in caught:
+        kind = w.category.__name__
+        counts[kind] = counts.get(kind, 0) + 1
+        text = str(w.message).splitlines()[0][:80] if str(w.message) else ""
+        if text and text not in texts.setdefault(kind, []):
+            texts[kind].append(text)
+    parts = []
+    for kind, n in counts.items():
+        shown = texts.get(kind, [])
+        more = f" (and {len(shown) - 2} more)" if len(shown) > 2 else ""
+        parts.append(f"{n} {kind}{'s' if n > 1 else ''}"
+                     + (f": {' / '.join(shown[:2])}{more}" if shown else ""))
+    where = _located(caught[0])
+    return "; ".join(parts) + (f", first at {where}" if where else "")
+
+
+def _located(w: warnings.WarningMessage) -> str:
+    """Where a warning was raised, ``'In [4] (...), line 5'``, or '' inside a library."""
+    filename, lineno = str(w.filename), int(w.lineno or 0)
+    if not lineno or _is_library(filename):
+        return ""
+    code = linecache.getline(filename, lineno)
+    count = _execution_count(filename, lineno, code)
+    if count:
+        return f"{cell_name(count, cell_source(count))}, line {lineno}: {code.strip()}"
+    return f"{filename}, line {lineno}: {code.strip()}"
 
 
 class Verdict(NamedTuple):

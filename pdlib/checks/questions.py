@@ -39,24 +39,22 @@ Examples
 from __future__ import annotations
 
 import hashlib
-import json
 import math
-import os
 import re
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, ClassVar
 
 import numpy as np
 
 from . import transfer
-from .engine import RESULTS_ENV, CheckFailed, Verdict
+from .engine import CheckFailed, Verdict
+from .registry import QUESTIONS
+from .registry import register as _register
 
 #: Mixed into every hash (with the question's id), so that keys differ between questions.
 SALT = "pdlib.checks.questions: salted keys deter reading, they do not stop guessing"
 
 KINDS = ("choice", "number")
-
-QUESTIONS: dict[str, "Question"] = {}
 
 _HEX = re.compile(r"[0-9a-f]{64}")
 
@@ -105,13 +103,6 @@ class Hint:
         return float(self.value() if callable(self.value) else self.value)
 
 
-def _record(question_id: str, status: str, message: str) -> None:
-    path = os.environ.get(RESULTS_ENV)
-    if path:
-        with open(path, "a", encoding="utf-8") as fh:
-            fh.write(json.dumps({"exercise": question_id, "status": status, "message": message}) + "\n")
-
-
 def _shown(value) -> str:
     text = repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
@@ -148,6 +139,8 @@ class Question:
         Number: the unit the answer is given in, for messages.
     """
 
+    family: ClassVar[str] = "question"
+
     id: str
     kind: str
     notebook: str
@@ -173,6 +166,15 @@ class Question:
                 raise ValueError(f"{self.id}: keys are SHA-256 hex digests of key(id, option)")
         elif self.reference is None:
             raise ValueError(f"{self.id}: a number question needs a reference")
+
+    @property
+    def name(self) -> str:
+        """The :class:`~pdlib.checks.registry.Item` name: the id."""
+        return self.id
+
+    def check(self, answer) -> None:
+        """:class:`~pdlib.checks.registry.Item`'s check: :func:`choice` or :func:`number`."""
+        _check(self.id, answer, self.kind)
 
     def expected(self) -> float:
         """Number: the right value, computed."""
@@ -258,15 +260,12 @@ def _check(question_id, answer, kind: str) -> None:
     if question is None:
         message = (f"✘ There is no question {question_id!r}: copy the check cell's first argument "
                    f"from the notebook.")
-        _record(str(question_id), "failed", message)
         raise CheckFailed(message)
     if question.kind != kind:
         message = (f"✘ {question.id} is a {question.kind} question: check it with "
                    f'pdlib.checks.{question.kind}("{question.id}", {question.id}).')
-        _record(question.id, "failed", message)
         raise CheckFailed(message)
     verdict = question.judge(transfer.decode(transfer.encode(answer)))
-    _record(question.id, verdict.status, verdict.message)
     if verdict.status in ("passed", "not attempted"):
         print(verdict.message)
         return
@@ -315,8 +314,10 @@ def questions_of(notebook: str) -> list[str]:
 
 
 def register(question: Question) -> Question:
-    """Add ``question`` to :data:`QUESTIONS` (an id may be used once) and return it."""
-    if question.id in QUESTIONS:
-        raise ValueError(f"two questions named {question.id}")
-    QUESTIONS[question.id] = question
-    return question
+    """Add ``question`` to :data:`QUESTIONS` (a name may be used once) and return it.
+
+    The one registry's :func:`pdlib.checks.registry.register`, restricted to questions.
+    """
+    if not isinstance(question, Question):
+        raise TypeError(f"question must be a Question, not {type(question).__name__}")
+    return _register(question)

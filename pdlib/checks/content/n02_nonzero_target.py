@@ -1,10 +1,7 @@
-"""The exercise on the change of variable that moves the target away from the origin.
+"""The checks of ``exercises/02_nonzero_target_exercises.ipynb``: a target away from the origin.
 
-``position_with_target`` asks for the motion towards a constant target ``x_d`` built from the
-motion towards the origin, ``x(t) = x_d + y(t)`` with ``y`` starting at ``(x0 - x_d, v0)``. Its
-reference is :func:`pdlib.analytic.response`, which does not use the change of variable (it
-treats the target as a constant force), so a right answer is checked against an independent
-computation. It is registered in :data:`pdlib.checks.catalogue.CATALOGUE`.
+Its exercises and checked questions, in the notebook's order, registered in
+:mod:`pdlib.checks.registry` when this module is imported.
 """
 
 from __future__ import annotations
@@ -13,13 +10,12 @@ import math
 
 import numpy as np
 
-from .. import analytic
-from .catalogue import CATALOGUE
-from .engine import Case, Exercise, Mistake
+from ... import analytic
+from ..engine import Exercise, Mistake, case
+from ..registry import register
 
-
-def _case(**kw):
-    return Case(kw)
+#: The exercise notebook these checks belong to (its stem).
+NOTEBOOK = "02_nonzero_target_exercises"
 
 
 def _ref_position_with_target(t, x0, v0, m, k, b, x_d):
@@ -34,22 +30,22 @@ def _towards_origin(t, y0, v0, m, k, b):
 
 
 def _cases_position_with_target(rng):
-    out = [_case(t=np.linspace(0.0, 4.0, 9), x0=0.2, v0=0.5, m=1.0, k=4.0, b=1.0, x_d=1.0),   # under
-           _case(t=np.linspace(0.0, 3.0, 7), x0=2.0, v0=-1.0, m=2.0, k=8.0, b=8.0, x_d=0.5),  # critical
-           _case(t=np.linspace(0.0, 5.0, 11), x0=-1.0, v0=2.0, m=1.0, k=3.0, b=4.0, x_d=-2.5),  # over
-           _case(t=np.array([0.0, 0.1, 0.7, 2.0]), x0=0.0, v0=0.0, m=0.5, k=20.0, b=2.0, x_d=-1.0)]
+    out = [case(t=np.linspace(0.0, 4.0, 9), x0=0.2, v0=0.5, m=1.0, k=4.0, b=1.0, x_d=1.0),   # under
+           case(t=np.linspace(0.0, 3.0, 7), x0=2.0, v0=-1.0, m=2.0, k=8.0, b=8.0, x_d=0.5),  # critical
+           case(t=np.linspace(0.0, 5.0, 11), x0=-1.0, v0=2.0, m=1.0, k=3.0, b=4.0, x_d=-2.5),  # over
+           case(t=np.array([0.0, 0.1, 0.7, 2.0]), x0=0.0, v0=0.0, m=0.5, k=20.0, b=2.0, x_d=-1.0)]
     for _ in range(10):
         m, k = float(rng.uniform(0.2, 5.0)), float(rng.uniform(0.5, 100.0))
         zeta = float(rng.choice([1.0, rng.uniform(0.0, 0.8), rng.uniform(1.3, 4.0)]))
         t = np.sort(rng.uniform(0.0, 8.0 / math.sqrt(k / m), int(rng.integers(3, 15))))
-        out.append(_case(t=t, x0=float(rng.uniform(-2, 2)), v0=float(rng.uniform(-5, 5)), m=m, k=k,
+        out.append(case(t=t, x0=float(rng.uniform(-2, 2)), v0=float(rng.uniform(-5, 5)), m=m, k=k,
                          b=zeta * 2.0 * math.sqrt(k * m), x_d=float(rng.uniform(-3, 3))))
     return out
 
 
-position_with_target = Exercise(
+position_with_target = register(Exercise(
     "position_with_target", ("t", "x0", "v0", "m", "k", "b", "x_d"), _ref_position_with_target,
-    _cases_position_with_target, "array", rtol=1e-9, atol=1e-12, notebook="02_nonzero_target_exercises",
+    _cases_position_with_target, "array", rtol=1e-9, atol=1e-12, notebook=NOTEBOOK,
     forbidden=("pdlib.analytic.response", "pdlib.analytic.response_unchecked", "pdlib.analytic.forced",
                "pdlib.integrators.simulate", "pdlib.integrators.simulate_unchecked",
                "pdlib.steps.exact_step"),
@@ -75,6 +71,4 @@ position_with_target = Exercise(
                 "curve settles at 0 instead of x_d. Write x = x_d + y with y the motion towards 0 "
                 "from (x0 - x_d, v0)."),
     ],
-)
-
-CATALOGUE[position_with_target.name] = position_with_target
+))

@@ -1,11 +1,7 @@
-"""Exercises on Misconception II: one set of gains drives several keyframe segments.
+"""The checks of ``exercises/04_arrival_time_exercises.ipynb``: Misconception II: one set of gains drives several keyframe segments.
 
-Each segment starts from its own state ``(x0_i, v0_i)`` towards its own target ``x_d_i``, under
-the same gains. ``slowest_segment`` asks which one settles last (its reference compares
-:func:`pdlib.settling.time_to_within` on every segment); ``stiffness_for_deadline`` asks for the
-critically damped stiffness with which even the slowest one settles by a deadline (the largest
-of the segments' :func:`pdlib.bvp.arrival_gains` stiffnesses). Both are registered in
-:data:`pdlib.checks.catalogue.CATALOGUE`.
+Its exercises and checked questions, in the notebook's order, registered in
+:mod:`pdlib.checks.registry` when this module is imported.
 """
 
 from __future__ import annotations
@@ -14,23 +10,37 @@ import math
 
 import numpy as np
 
-from .. import analytic, bvp, settling
-from .catalogue import CATALOGUE
-from .engine import Case, Exercise, Mistake
+from ... import analytic, bvp, settling
+from ..engine import Exercise, Mistake, case
+from ..questions import Question
+from ..registry import register
+
+#: The exercise notebook these checks belong to (its stem).
+NOTEBOOK = "04_arrival_time_exercises"
+
+
+closer_start_settles = register(Question(
+    "closer_start_settles", "choice", NOTEBOOK, options=("a", "b", "c", "d"),
+    key="d80a737bd0572bcc854ecbc7392819a63fcb0704c00b7d1e82a9481ff898abca",
+    feedback={
+        "38307fc96ec2a3ddf18ffdfd2d467aeb93c81878d2d88e0c4f008617aa588892":
+            "That is Misconception II: the gains alone do not set the arrival time. With the same "
+            "spring, the time to settle within eps depends on where (and how fast) the particle "
+            "starts.",
+        "3d3eadfc08b39260b6b77d6a0310dc2b8d7d0064785a87c98396641ebb6c6e09":
+            "The distance decays exponentially, not linearly: starting ten times closer saves a "
+            "roughly fixed amount of time (about ln(10) / g, less the polynomial factor's help), "
+            "not nine tenths of it.",
+        "ffd52ea1cb0dfe2637cc191391a008410462946a534305f907323e07021e828e":
+            "Both start at rest, so neither has a run-up; the particle that starts farther away "
+            "has to shrink its distance by a larger factor before it is within eps, and takes "
+            "longer.",
+    },
+))
+
 
 #: Points of the time grid on which the first entry into the band is located (a wrong answer).
 _ENTRY_GRID = 20001
-
-
-class IndexExercise(Exercise):
-    """An exercise whose answer is an index into the inputs, compared exactly."""
-
-    def tolerance(self) -> str:
-        return "exactly"
-
-
-def _case(**kw):
-    return Case(kw)
 
 
 def _arrays(*values):
@@ -66,7 +76,7 @@ def _slowest_towards_origin(x0, v0, x_d, m, k, b, eps):
 
 
 def _keyframes(x0, v0, x_d, m, k, b, eps):
-    return _case(x0=np.array(x0, float), v0=np.array(v0, float), x_d=np.array(x_d, float),
+    return case(x0=np.array(x0, float), v0=np.array(v0, float), x_d=np.array(x_d, float),
                  m=m, k=k, b=b, eps=eps)
 
 
@@ -102,9 +112,9 @@ def _cases_slowest_segment(rng):
     return out
 
 
-slowest_segment = IndexExercise(
+slowest_segment = register(Exercise(
     "slowest_segment", ("x0", "v0", "x_d", "m", "k", "b", "eps"), _ref_slowest_segment,
-    _cases_slowest_segment, "float", rtol=0.0, atol=0.0, notebook="04_arrival_time_exercises",
+    _cases_slowest_segment, "float", rtol=0.0, atol=0.0, notebook=NOTEBOOK,
     forbidden=("pdlib.settling.time_to_within",),
     mistakes=[
         Mistake("farthest", lambda x0, v0, x_d, m, k, b, eps: int(np.argmax(np.abs(np.subtract(x0, x_d)))),
@@ -133,7 +143,7 @@ slowest_segment = IndexExercise(
                 "instead of from each segment's own target. By the change of variable of the "
                 "non-zero-target chapter a segment is the motion towards 0 from (x0 - x_d, v0)."),
     ],
-)
+))
 
 
 def _segment_stiffness(x0, v0, x_d, m, eps, deadline):
@@ -162,7 +172,7 @@ def _softest(x0, v0, x_d, m, eps, deadline):
 
 
 def _segments(x0, v0, x_d, m, eps, deadline):
-    return _case(x0=np.array(x0, float), v0=np.array(v0, float), x_d=np.array(x_d, float),
+    return case(x0=np.array(x0, float), v0=np.array(v0, float), x_d=np.array(x_d, float),
                  m=m, eps=eps, deadline=deadline)
 
 
@@ -188,9 +198,9 @@ def _cases_stiffness_for_deadline(rng):
     return out
 
 
-stiffness_for_deadline = Exercise(
+stiffness_for_deadline = register(Exercise(
     "stiffness_for_deadline", ("x0", "v0", "x_d", "m", "eps", "deadline"), _ref_stiffness_for_deadline,
-    _cases_stiffness_for_deadline, "float", rtol=1e-8, atol=1e-10, notebook="04_arrival_time_exercises",
+    _cases_stiffness_for_deadline, "float", rtol=1e-8, atol=1e-10, notebook=NOTEBOOK,
     forbidden=("pdlib.bvp.arrival_gains", "pdlib.settling.time_to_within"), lambert_w=True,
     mistakes=[
         Mistake("first segment", _one_segment(lambda x0, v0, x_d: 0),
@@ -212,6 +222,4 @@ stiffness_for_deadline = Exercise(
                 "easiest segment there by the deadline. Every segment must settle in time, so the "
                 "largest stiffness decides."),
     ],
-)
-
-CATALOGUE.update({ex.name: ex for ex in (slowest_segment, stiffness_for_deadline)})
+))
