@@ -72,32 +72,22 @@ def test_nan_is_rejected_as_not_finite(ex):
         ex(nan_answer)
 
 
-def test_not_attempted_is_reported_without_raising(capsys, tmp_path, monkeypatch):
-    results = tmp_path / "r.jsonl"
-    monkeypatch.setenv(checks.RESULTS_ENV, str(results))
-
+def test_not_attempted_is_reported_without_raising(capsys):
     def stub(m, k, b, x_d, v_d):
         raise NotImplementedError("write your solution here")
 
     checks.steady_state(stub)
     assert "not attempted yet" in capsys.readouterr().out
-    record = json.loads(results.read_text().splitlines()[-1])
-    assert record == {"exercise": "steady_state", "status": "not attempted",
-                      "message": record["message"]}
 
 
-def test_a_raising_function_is_reported_with_its_input(tmp_path, monkeypatch):
-    results = tmp_path / "r.jsonl"
-    monkeypatch.setenv(checks.RESULTS_ENV, str(results))
-
+def test_a_raising_function_is_reported_with_its_input():
     def broken(m, k):
         raise ZeroDivisionError("oops")
 
-    with pytest.raises(checks.CheckFailed, match=r"critical_damping\(m=1.0, k=1.0\) your function raised "
+    with pytest.raises(checks.CheckFailed, match=r"critical_damping\(m=2.0, k=8.0\) your function raised "
                                                  r"ZeroDivisionError: oops") as info:
         checks.critical_damping(broken)
     assert info.value.status == "error"
-    assert json.loads(results.read_text())["status"] == "error"
 
 
 @pytest.mark.parametrize("answer, match", [
@@ -127,17 +117,17 @@ def test_non_vectorized_position_reports_the_error():
             lambda t, x0, v0, m, k: math.exp(-math.sqrt(k / m) * t) * (x0 + (v0 + x0 * math.sqrt(k / m)) * t))
 
 
-def test_too_slow_is_stopped(monkeypatch):
-    monkeypatch.setattr(checks, "CASE_TIMEOUT", 0.3)
-
+def test_too_slow_is_stopped():
     def forever(m, k):
         while True:
             time.sleep(0.01)
 
     start = time.perf_counter()
     with pytest.raises(checks.CheckFailed, match="still running after 0.3 s"):
-        checks.max_stable_dt(forever)
+        checks.max_stable_dt(forever, timeout=0.3)
     assert time.perf_counter() - start < 5
+    with pytest.raises(ValueError, match="timeout must be a finite number of seconds > 0"):
+        checks.max_stable_dt(forever, timeout=0)
 
 
 def test_passing_the_call_instead_of_the_function():
@@ -186,16 +176,19 @@ def test_in_a_notebook_a_failure_shows_only_the_message():
     assert "Traceback" not in shown and "File \"" not in shown and "site-packages" not in shown
 
 
-def test_the_package_shows_the_engine_and_the_catalogue(monkeypatch):
-    from pdlib.checks import catalogue, engine
+def test_the_package_shows_the_engine_and_the_catalogue():
+    from pdlib.checks import engine, registry
 
-    assert checks.CATALOGUE is catalogue.CATALOGUE
+    assert checks.CATALOGUE is registry.CATALOGUE and checks.QUESTIONS is registry.QUESTIONS
     assert checks.Exercise is engine.Exercise and checks.CheckFailed is engine.CheckFailed
-    assert checks.RESULTS_ENV == "PDLIB_CHECK_RESULTS" and checks.STATUSES == engine.STATUSES
+    assert checks.STATUSES == engine.STATUSES and "review" in checks.STATUSES
     assert checks.__all__ == ["CheckFailed", "CATALOGUE", "STATUSES", *checks.CATALOGUE]
-    assert "CASE_TIMEOUT" in dir(checks)
-    monkeypatch.setattr(checks, "CASE_TIMEOUT", 1.5)
-    assert engine.CASE_TIMEOUT == 1.5 == checks.CASE_TIMEOUT
+    assert checks.CASE_TIMEOUT == engine.CASE_TIMEOUT == 3.0
+    assert not hasattr(checks, "RESULTS_ENV") and not hasattr(engine, "_record")
+    assert list(registry.ITEMS) == [*checks.CATALOGUE, *checks.QUESTIONS] or \
+        set(registry.ITEMS) == set(checks.CATALOGUE) | set(checks.QUESTIONS)
+    for item in registry.ITEMS.values():
+        assert isinstance(item, registry.Item) and item.notebook
 
 
 # --- sharper feedback -------------------------------------------------------------------------
@@ -231,10 +224,10 @@ def test_a_tighter_critical_rule_is_rejected():
 
 def test_near_critical_cases_stay_clear_of_every_rule():
     """No fixed case lies within a factor 2.5 of the rule (1e-9) or of the looser mistakes' rules."""
-    from pdlib.checks import catalogue
+    from pdlib.checks.content import n01_spring_mass
     from pdlib.model import CRITICAL_RTOL
 
-    distances = [abs(d) for d in catalogue._NEAR_CRITICAL]
+    distances = [abs(d) for d in n01_spring_mass._NEAR_CRITICAL]
     assert min(distances) < CRITICAL_RTOL / 3 and any(CRITICAL_RTOL * 3 < d < 1e-7 / 3 for d in distances)
     for rule in (CRITICAL_RTOL, 1e-7, 1e-6):
         assert all(d < rule / 2.5 or d > rule * 2.5 for d in distances), rule
@@ -386,7 +379,8 @@ def test_in_a_notebook_a_raising_function_shows_its_cell_and_line():
     NotebookClient(nb, allow_errors=True, timeout=120).execute()
     shown = "\n".join(nb.cells[-1].outputs[0].traceback)
     assert "raised ZeroDivisionError" in shown
-    assert "at cell [2], line 3: return scale * (k * m) ** 0.5 / (m - m)" in shown
+    assert ("at In [2] (def critical_damping(m, k):), line 3: return scale * (k * m) ** 0.5 / (m - m)"
+            in shown)
 
 
 def test_return_rules_are_stated_once():
@@ -460,7 +454,7 @@ def test_a_wrong_long_answer_is_shown_abbreviated_with_its_worst_entry():
 import ast  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from pdlib.checks import question_bank, questions, transfer  # noqa: E402
+from pdlib.checks import content, questions, transfer  # noqa: E402
 
 QUESTIONS = list(checks.QUESTIONS.values())
 CHOICES = [q for q in QUESTIONS if q.kind == "choice"]
@@ -580,16 +574,6 @@ def test_the_wrong_check_and_an_unknown_question_say_so():
         checks.number("nope", 1.0)
 
 
-def test_question_outcomes_are_recorded(tmp_path, monkeypatch):
-    results = tmp_path / "results.jsonl"
-    monkeypatch.setenv(checks.RESULTS_ENV, str(results))
-    q = CHOICES[0]
-    checks.choice(q.id, None)
-    checks.choice(q.id, _right_option(q))
-    rows = [json.loads(line) for line in results.read_text().splitlines()]
-    assert [(r["exercise"], r["status"]) for r in rows] == [(q.id, "not attempted"), (q.id, "passed")]
-
-
 def test_a_question_is_judged_on_plain_data_as_the_grader_sees_it():
     q = CHOICES[0]
     sent = transfer.decode(transfer.encode(_Always(_right_option(q))))
@@ -599,7 +583,7 @@ def test_a_question_is_judged_on_plain_data_as_the_grader_sees_it():
 
 def test_keys_are_not_readable_in_the_source():
     """The right option never stands next to its key: the source holds hashes, never a key() call."""
-    source = Path(question_bank.__file__).read_text(encoding="utf-8")
+    source = "\n".join(Path(m.__file__).read_text(encoding="utf-8") for m in content.MODULES)
     tree = ast.parse(source)
     assert not [n for n in ast.walk(tree) if isinstance(n, ast.Call)
                 and getattr(n.func, "id", getattr(n.func, "attr", "")) == "key"]
@@ -629,5 +613,7 @@ def test_a_question_needs_hashed_keys_and_a_reference():
         questions.Question("q", "number", "nb")
     with pytest.raises(ValueError, match="answer variable"):
         questions.Question("not an id", "number", "nb", reference=1.0)
-    with pytest.raises(ValueError, match="two questions named"):
+    with pytest.raises(ValueError, match="two items named"):
         questions.register(CHOICES[0])
+    with pytest.raises(ValueError, match="two items named steady_state"):
+        checks.register(checks.steady_state)

@@ -429,8 +429,9 @@ class Exercise:
         function that raises), with at least :data:`MIN_TELLING_CASES` such cases. One case
         where they coincide by chance (m = k = 1, x0 = 0, k = b) is never enough.
         """
+        best, best_agreed = None, -1
         for mistake in self.mistakes:
-            telling = 0
+            telling = agreed = 0
             for c, outcome in zip(cases, outcomes):
                 expected = _quiet(c.call, self.reference)
                 try:
@@ -440,15 +441,19 @@ class Exercise:
                     if outcome.kind != "raised":
                         break
                     continue
+                same = outcome.kind == "value" and self.same_answer(outcome.value, wrong)
+                agreed += same
                 if self.same_answer(wrong, expected):
                     continue
                 telling += 1
-                if outcome.kind != "value" or not self.same_answer(outcome.value, wrong):
+                if not same:
                     break
             else:
-                if telling >= MIN_TELLING_CASES:
-                    return mistake
-        return None
+                # of two that explain the answers, the one that also agrees on more cases wins
+                # (a rule of 1e-6 beats one of 1e-7 that it contains)
+                if telling >= MIN_TELLING_CASES and agreed > best_agreed:
+                    best, best_agreed = mistake, agreed
+        return best
 
     def tolerance(self) -> str:
         if self.kind == "str" or self.rtol == self.atol == 0:

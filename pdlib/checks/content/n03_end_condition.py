@@ -175,6 +175,7 @@ def _cases_crossing_time(rng):
     for scale in (1.0 + 1e-10, 1.0 + 1e-8, 1.0 - 1e-8):
         out.append(case(x0=1.0, v0=-3.0, m=1.0, k=4.0, b=4.0 * scale, x_d=0.0))
     out.append(case(x0=1.0, v0=0.0, m=1.0, k=4.0, b=4.0 * (1.0 - 1e-10), x_d=0.0))  # critical: never
+    out.append(case(x0=-1.5, v0=0.0, m=2.0, k=8.0, b=8.0 * (1.0 - 1e-10), x_d=0.5))  # never
     for _ in range(16):
         m, k = float(rng.uniform(0.2, 5.0)), float(rng.uniform(0.5, 100.0))
         zeta = float(rng.choice([rng.uniform(0.0, 0.9), rng.uniform(1.2, 4.0)]))
