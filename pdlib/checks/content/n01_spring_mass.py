@@ -48,7 +48,7 @@ def _looser_rule_hint(band, times):
 
 
 def _cases_regime(rng):
-    out = []
+    out = [case(m=2.5, k=10.0, b=3.0)]  # generic: underdamped, b_c = 10
     for m, k in [(1.0, 4.0), (2.5, 10.0), (0.3, 50.0)]:
         bc = 2 * math.sqrt(k * m)
         for scale in (0.0, 0.4, 1.0, *(1.0 + d for d in _NEAR_CRITICAL), 1.5, 4.0):
@@ -68,7 +68,8 @@ def _ref_critical_position(t, x0, v0, m, k):
 
 
 def _cases_critical_position(rng):
-    out = [case(t=np.linspace(0.0, 5.0, 11), x0=1.0, v0=0.0, m=1.0, k=4.0),
+    out = [case(t=np.linspace(0.0, 5.0, 11), x0=1.5, v0=-0.5, m=2.0, k=8.0),
+           case(t=np.linspace(0.0, 5.0, 11), x0=1.0, v0=0.0, m=1.0, k=4.0),
            case(t=np.linspace(0.0, 3.0, 7), x0=0.0, v0=2.0, m=2.0, k=2.0),
            case(t=np.array([0.5]), x0=-1.5, v0=4.0, m=1.0, k=9.0)]
     for _ in range(8):

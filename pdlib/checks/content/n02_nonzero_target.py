@@ -30,7 +30,7 @@ def _towards_origin(t, y0, v0, m, k, b):
 
 
 def _cases_position_with_target(rng):
-    out = [case(t=np.linspace(0.0, 4.0, 9), x0=0.2, v0=0.5, m=1.0, k=4.0, b=1.0, x_d=1.0),   # under
+    out = [case(t=np.linspace(0.0, 4.0, 9), x0=0.2, v0=0.5, m=1.5, k=6.0, b=1.2, x_d=0.8),   # under
            case(t=np.linspace(0.0, 3.0, 7), x0=2.0, v0=-1.0, m=2.0, k=8.0, b=8.0, x_d=0.5),  # critical
            case(t=np.linspace(0.0, 5.0, 11), x0=-1.0, v0=2.0, m=1.0, k=3.0, b=4.0, x_d=-2.5),  # over
            case(t=np.array([0.0, 0.1, 0.7, 2.0]), x0=0.0, v0=0.0, m=0.5, k=20.0, b=2.0, x_d=-1.0)]

@@ -23,7 +23,7 @@ def _ref_time_to_within(eps, x0, m, k):
 
 
 def _cases_time_to_within(rng):
-    out = [case(eps=0.01, x0=1.0, m=1.0, k=1.0), case(eps=0.05, x0=1.0, m=1.0, k=4.0),
+    out = [case(eps=0.02, x0=1.5, m=2.0, k=8.0), case(eps=0.01, x0=1.0, m=1.0, k=1.0), case(eps=0.05, x0=1.0, m=1.0, k=4.0),
            case(eps=0.001, x0=2.0, m=3.0, k=12.0)]
     for _ in range(10):
         x0 = float(rng.uniform(0.1, 5))
@@ -158,7 +158,8 @@ def _slow_rate_crossing(x0, v0, m, k, b, x_d):
 
 
 def _cases_crossing_time(rng):
-    out = [case(x0=1.0, v0=0.0, m=1.0, k=4.0, b=1.0, x_d=0.0),     # underdamped, from rest
+    out = [case(x0=1.5, v0=-0.5, m=2.0, k=8.0, b=2.5, x_d=0.3),    # generic: underdamped
+           case(x0=1.0, v0=0.0, m=1.0, k=4.0, b=1.0, x_d=0.0),     # underdamped, from rest
            case(x0=1.0, v0=0.0, m=1.0, k=4.0, b=4.0, x_d=0.0),     # critical, from rest: never
            case(x0=1.0, v0=-3.0, m=1.0, k=4.0, b=4.0, x_d=0.0),    # critical, thrown at it
            case(x0=1.0, v0=0.0, m=1.0, k=3.0, b=4.0, x_d=0.0),     # overdamped, modes -1 and -3

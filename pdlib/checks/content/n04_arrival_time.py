@@ -89,6 +89,10 @@ def _well_separated(case, margin=1.05):
 def _cases_slowest_segment(rng):
     b_light = 0.3 * 2.0 * math.sqrt(4.0 * 1.0)  # damping ratio 0.3 for m = 1, k = 4
     out = [
+        # generic, underdamped (zeta = 0.3): the first into the band is not the last to stay
+        # (the third case's keyframes with m and k doubled: the same motion)
+        _keyframes([0.0, 1.0, 2.0, -1.0], [1.0, 0.0, -1.0, -0.5], [0.5, -0.5, 1.9, 0.0], 2.0, 8.0,
+                   0.3 * 2.0 * math.sqrt(8.0 * 2.0), 0.01),
         # the chapter's keyframes, critically damped: the farthest is not the slowest
         _keyframes([1.0, 0.3, -1.5, 1.0], [0.0, 0.0, 2.0, -2.5], [0.0, 0.0, 0.0, 0.0], 1.0, 4.0, 4.0, 0.01),
         # targets away from the origin: the distance that counts is x0 - x_d
@@ -178,10 +182,12 @@ def _segments(x0, v0, x_d, m, eps, deadline):
 
 def _cases_stiffness_for_deadline(rng):
     out = [
-        # at rest, and two moving away: the fast start away from the target decides
-        _segments([1.0, 0.0, -0.5], [0.0, -0.5, -6.0], [0.0, 1.5, 0.5], 1.0, 0.01, 1.0),
         # the farthest segment decides, but its velocity still counts
         _segments([0.2, 2.5, -1.0, 0.0], [0.5, 0.3, -0.2, 0.0], [0.0, 0.0, 0.0, -0.8], 2.0, 0.02, 0.5),
+        # at rest, and two moving away: the fast start away from the target decides
+        _segments([1.0, 0.0, -0.5], [0.0, -0.5, -6.0], [0.0, 1.5, 0.5], 1.0, 0.01, 1.0),
+        # from rest, the first segment neither the softest nor the stiffest
+        _segments([1.0, 2.0, 0.4], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], 1.5, 0.02, 0.8),
         # the first segment decides; the second is farther
         _segments([-1.0, 3.0, 0.5], [-8.0, 0.0, 1.0], [0.0, 1.0, 0.0], 0.5, 0.005, 2.0),
         _segments([1.0, 2.0], [0.0, 0.0], [0.0, 0.0], 1.0, 0.01, 2.0),  # from rest: the farther

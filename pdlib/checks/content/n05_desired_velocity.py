@@ -40,8 +40,8 @@ def _ref_steady_state(m, k, b, x_d, v_d):
 
 
 def _cases_steady_state(rng):
-    out = [case(m=1.0, k=4.0, b=4.0, x_d=0.0, v_d=-1.0), case(m=2.0, k=8.0, b=1.0, x_d=0.5, v_d=0.0),
-           case(m=3.0, k=2.0, b=5.0, x_d=-1.0, v_d=2.0)]
+    out = [case(m=3.0, k=2.0, b=5.0, x_d=-1.0, v_d=2.0), case(m=1.0, k=4.0, b=4.0, x_d=0.0, v_d=-1.0),
+           case(m=2.0, k=8.0, b=1.0, x_d=0.5, v_d=0.0)]
     for _ in range(10):
         out.append(case(m=float(rng.uniform(0.2, 5)), k=float(rng.uniform(0.5, 50)),
                          b=float(rng.uniform(0.1, 20)), x_d=float(rng.uniform(-2, 2)),
@@ -101,7 +101,8 @@ def _ref_pd_force(x, v, x_d, v_d, k, b):
 
 
 def _cases_pd_force(rng):
-    out = [case(x=1.0, v=0.0, x_d=0.0, v_d=-1.0, k=4.0, b=2.0),
+    out = [case(x=0.4, v=-0.3, x_d=1.5, v_d=0.8, k=6.0, b=2.5),
+           case(x=1.0, v=0.0, x_d=0.0, v_d=-1.0, k=4.0, b=2.0),
            case(x=0.0, v=1.0, x_d=2.0, v_d=0.5, k=10.0, b=3.0)]
     for _ in range(12):
         x, v, xd, vd = (float(a) for a in rng.uniform(-2, 2, 4))

@@ -24,7 +24,8 @@ def _ref_semi_implicit_step(x, v, dt, m, k, b, x_d):
 
 
 def _cases_semi_implicit_step(rng):
-    out = [case(x=1.0, v=0.0, dt=0.1, m=1.0, k=4.0, b=1.0, x_d=0.0),
+    out = [case(x=0.7, v=-0.4, dt=0.05, m=2.0, k=10.0, b=0.5, x_d=1.5),
+           case(x=1.0, v=0.0, dt=0.1, m=1.0, k=4.0, b=1.0, x_d=0.0),
            case(x=0.0, v=1.0, dt=0.05, m=2.0, k=10.0, b=0.5, x_d=1.0)]
     for _ in range(12):
         out.append(case(x=float(rng.uniform(-2, 2)), v=float(rng.uniform(-2, 2)),
@@ -160,7 +161,8 @@ def _omega_zeta(m, k, b):
 
 
 def _cases_semi_implicit_max_dt(rng):
-    out = [case(m=1.0, k=1.0, b=2.0),      # critical: 2 (sqrt(2) - 1)
+    out = [case(m=2.0, k=18.0, b=3.0),     # generic: zeta = 0.25
+           case(m=1.0, k=1.0, b=2.0),      # critical: 2 (sqrt(2) - 1)
            case(m=2.0, k=8.0, b=16.0),     # zeta = 2: a quarter of the undamped limit
            case(m=0.5, k=50.0, b=1.0),     # zeta = 0.1
            case(m=1.0, k=4.0, b=0.0),      # undamped: 2 / omega_0
@@ -216,7 +218,8 @@ def _ref_stable_pd_max_stiffness(m, b, dt):
 
 
 def _cases_stable_pd_max_stiffness(rng):
-    out = [case(m=1.0, b=10.0, dt=1 / 60),     # the chapter's 60 Hz run
+    out = [case(m=2.0, b=5.0, dt=1 / 60),      # generic
+           case(m=1.0, b=10.0, dt=1 / 60),     # the chapter's 60 Hz run
            case(m=2.0, b=0.5, dt=0.01),
            case(m=0.1, b=40.0, dt=1 / 60),     # b dt > 2 m: semi-implicit Euler has no stable k
            case(m=1.0, b=0.0, dt=0.1),         # undamped: k < 4 m / (3 dt^2)

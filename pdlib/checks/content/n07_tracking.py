@@ -23,8 +23,8 @@ def _ref_ramp_lag(m, k, b, speed):
 
 
 def _cases_ramp_lag(rng):
-    out = [case(m=1.0, k=4.0, b=4.0, speed=0.5),       # critically damped: lag 2 speed / omega_0
-           case(m=2.0, k=10.0, b=3.0, speed=-1.5),     # underdamped, moving towards -x
+    out = [case(m=2.0, k=10.0, b=3.0, speed=-1.5),     # underdamped, moving towards -x
+           case(m=1.0, k=4.0, b=4.0, speed=0.5),       # critically damped: lag 2 speed / omega_0
            case(m=0.5, k=50.0, b=2.0, speed=3.0),
            case(m=3.0, k=2.0, b=12.0, speed=0.8)]      # overdamped
     for _ in range(12):
@@ -68,8 +68,8 @@ def _swing(t, amplitude, omega, phase, drift):
 
 def _cases_feedforward_target(rng):
     t = np.linspace(0.0, 2.0, 9)
-    out = [case(r=2.0 * t, r_dot=np.full_like(t, 2.0), r_ddot=np.zeros_like(t), m=1.0, k=4.0, b=4.0),
-           case(r=0.5 * t**2, r_dot=t.copy(), r_ddot=np.ones_like(t), m=2.0, k=50.0, b=5.0)]
+    out = [case(r=0.5 * t**2, r_dot=t.copy(), r_ddot=np.ones_like(t), m=2.0, k=50.0, b=5.0),
+           case(r=2.0 * t, r_dot=np.full_like(t, 2.0), r_ddot=np.zeros_like(t), m=1.0, k=4.0, b=4.0)]
     r, r_dot, r_ddot = _swing(t, 1.0, 3.0, 0.0, 0.0)
     out.append(case(r=r, r_dot=r_dot, r_ddot=r_ddot, m=0.5, k=100.0, b=2.0))
     for _ in range(8):
@@ -120,7 +120,8 @@ def _ref_held_swing_lag(m, k, b, omega, sample_dt, feedforward):
 
 
 def _cases_held_swing_lag(rng):
-    out = [case(m=1.0, k=100.0, b=20.0, omega=2.0, sample_dt=0.1, feedforward=law) for law in LAWS]
+    out = [case(m=2.0, k=50.0, b=4.0, omega=3.0, sample_dt=1 / 60, feedforward="none")]  # generic
+    out += [case(m=1.0, k=100.0, b=20.0, omega=2.0, sample_dt=0.1, feedforward=law) for law in LAWS]
     out += [case(m=2.0, k=50.0, b=4.0, omega=3.0, sample_dt=1 / 60, feedforward="velocity"),   # under
             case(m=0.5, k=10.0, b=8.0, omega=math.pi, sample_dt=1 / 60, feedforward="none"),   # over
             case(m=1.0, k=3600.0, b=120.0, omega=math.pi, sample_dt=1 / 60, feedforward="acceleration")]

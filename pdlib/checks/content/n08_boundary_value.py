@@ -23,7 +23,7 @@ def _ref_arrival_stiffness(x0, v0, T, eps, m):
 
 
 def _cases_arrival_stiffness(rng):
-    out = [case(x0=1.0, v0=0.0, T=1.0, eps=0.01, m=1.0), case(x0=2.0, v0=-1.0, T=0.5, eps=0.05, m=2.0),
+    out = [case(x0=2.0, v0=-1.0, T=0.5, eps=0.05, m=2.0), case(x0=1.0, v0=0.0, T=1.0, eps=0.01, m=1.0),
            case(x0=1.0, v0=-1.5, T=1.0, eps=0.1, m=1.0), case(x0=0.5, v0=1.0, T=2.0, eps=0.02, m=0.5)]
     while len(out) < 14:
         x0 = float(rng.uniform(0.2, 3))
@@ -93,7 +93,8 @@ def _ref_setpoint(x0, v0, x_d, v_d, T, m):
 
 
 def _cases_setpoint(rng):
-    out = [case(x0=0.0, v0=3.0, x_d=1.0, v_d=0.1, T=1.0, m=1.0),     # two springs: the stiffer
+    out = [case(x0=0.5, v0=-3.0, x_d=-0.5, v_d=-0.25, T=0.8, m=0.5),  # generic: two springs
+           case(x0=0.0, v0=3.0, x_d=1.0, v_d=0.1, T=1.0, m=1.0),     # two springs: the stiffer
            case(x0=0.0, v0=0.0, x_d=1.0, v_d=0.8, T=1.0, m=2.0),     # from rest
            case(x0=1.0, v0=0.0, x_d=0.0, v_d=-0.5, T=1.0, m=2.0),
            case(x0=0.0, v0=1.0, x_d=1.0, v_d=0.5, T=1.0, m=1.0),

@@ -22,7 +22,9 @@ def _ref_computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g):
 
 
 def _cases_computed_torque(rng):
-    out = [case(q=0.3, qd=0.0, q_ref=0.5, qd_ref=0.0, qdd_ref=0.0, kp=25.0, kd=10.0, m=1.0, l=1.0, g=9.81),
+    out = [case(q=-0.7, qd=0.3, q_ref=-0.2, qd_ref=-0.6, qdd_ref=-1.5, kp=60.0, kd=14.0, m=1.5, l=0.8,
+                g=9.81),
+           case(q=0.3, qd=0.0, q_ref=0.5, qd_ref=0.0, qdd_ref=0.0, kp=25.0, kd=10.0, m=1.0, l=1.0, g=9.81),
            case(q=1.2, qd=-0.5, q_ref=1.0, qd_ref=0.4, qdd_ref=2.0, kp=100.0, kd=20.0, m=2.0, l=0.5, g=9.81)]
     for _ in range(12):
         q, qd, qr, qdr, qddr = (float(a) for a in rng.uniform(-2, 2, 5))
@@ -92,8 +94,8 @@ def _ref_inertia_scaled_gains(inertia, zeta, omega):
 
 
 def _cases_inertia_scaled_gains(rng):
-    out = [case(inertia=2.0, zeta=1.0, omega=3.0),
-           case(inertia=0.5, zeta=0.7, omega=10.0),
+    out = [case(inertia=0.5, zeta=0.7, omega=10.0),
+           case(inertia=2.0, zeta=1.0, omega=3.0),
            case(inertia=0.05, zeta=1.2, omega=20.0),
            case(inertia=4.0, zeta=0.0, omega=2.5)]
     for _ in range(12):
@@ -141,8 +143,8 @@ def _gravity_pushing_up(q_ref, kp, m, l, g):
 
 
 def _cases_pendulum_rest_angle(rng):
-    out = [case(q_ref=math.pi / 2, kp=4 * G * 0.5, m=1.0, l=0.5, g=G),   # held horizontal
-           case(q_ref=0.3, kp=50.0, m=2.0, l=0.8, g=G),                  # a small angle
+    out = [case(q_ref=0.3, kp=50.0, m=2.0, l=0.8, g=G),                  # a small angle
+           case(q_ref=math.pi / 2, kp=4 * G * 0.5, m=1.0, l=0.5, g=G),   # held horizontal
            case(q_ref=-2.5, kp=60.0, m=1.5, l=1.2, g=G),                 # above the horizontal
            case(q_ref=3.0, kp=100.0, m=1.0, l=1.5, g=G),                 # nearly upright
            case(q_ref=1.0, kp=5.0, m=0.2, l=0.4, g=1.62),                # on the Moon
