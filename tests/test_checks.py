@@ -38,7 +38,7 @@ def test_known_mistake_is_rejected_with_its_hint(ex, mistake):
     with pytest.raises(checks.CheckFailed) as info:
         ex(mistake.func)
     message = str(info.value)
-    assert "expected" in message and "but got" in message
+    assert "expected" in message and ("but got" in message or "not finite" in message)
     assert f"Hint: {mistake.hint}" in message
 
 
@@ -91,9 +91,9 @@ def test_a_raising_function_is_reported_with_its_input():
 
 
 @pytest.mark.parametrize("answer, match", [
-    (lambda m, k: "2", "expected a single number"),
-    (lambda m, k: [2.0], "expected a single number"),
-    (lambda m, k: None, "expected a single number"),
+    (lambda m, k: "2", "expected the critical damping b_c \\(in kg/s\\), that is a single number"),
+    (lambda m, k: [2.0], "expected the critical damping b_c \\(in kg/s\\), that is a single number"),
+    (lambda m, k: None, "expected the critical damping b_c \\(in kg/s\\), that is a single number"),
 ])
 def test_wrong_type(answer, match):
     with pytest.raises(checks.CheckFailed, match=match):
@@ -101,11 +101,11 @@ def test_wrong_type(answer, match):
 
 
 def test_wrong_shape_and_type_for_arrays():
-    with pytest.raises(checks.CheckFailed, match="expected an array of shape"):
+    with pytest.raises(checks.CheckFailed, match="expected the positions x\\(t\\), one per time in t, that is an array of shape"):
         checks.critically_damped_position(lambda t, x0, v0, m, k: np.zeros(len(t) + 1))
-    with pytest.raises(checks.CheckFailed, match="expected an array of numbers"):
+    with pytest.raises(checks.CheckFailed, match="that is an array of numbers"):
         checks.critically_damped_position(lambda t, x0, v0, m, k: [str(v) for v in t])
-    with pytest.raises(checks.CheckFailed, match="expected a tuple of two numbers"):
+    with pytest.raises(checks.CheckFailed, match="that is a tuple of two numbers"):
         checks.semi_implicit_euler_step(lambda x, v, dt, m, k, b, x_d: x)
     with pytest.raises(checks.CheckFailed, match="expected one of"):
         checks.damping_regime(lambda m, k, b: "critically damped")
@@ -400,9 +400,9 @@ def test_an_array_answer_may_be_any_array_like(capsys):
     assert capsys.readouterr().out.count("cases passed") == 3
     with pytest.raises(checks.CheckFailed, match="cannot turn into an array"):
         checks.critically_damped_position(lambda t, *a: [[0.0, 1.0], [2.0]] + [0.0] * (len(t) - 2))
-    with pytest.raises(checks.CheckFailed, match="expected an array of numbers .* dtype object"):
+    with pytest.raises(checks.CheckFailed, match="that is an array of numbers .* dtype object"):
         checks.critically_damped_position(lambda t, *a: [None] * len(t))
-    with pytest.raises(checks.CheckFailed, match=r"expected an array of shape \(11,\) .*got shape \(10,\)"):
+    with pytest.raises(checks.CheckFailed, match=r"that is an array of shape \(11,\) .*got shape \(10,\)"):
         checks.critically_damped_position(lambda *a: list(reference(*a))[1:])
 
 
@@ -414,7 +414,7 @@ def test_a_pair_may_be_any_sequence_of_two_and_a_number_any_scalar(capsys):
     checks.critical_damping(lambda m, k: np.float64(2 * math.sqrt(k * m)))
     checks.critical_damping(lambda m, k: np.array(2 * math.sqrt(k * m)))
     assert capsys.readouterr().out.count("cases passed") == 5
-    with pytest.raises(checks.CheckFailed, match="expected a tuple of two numbers .*any sequence of two"):
+    with pytest.raises(checks.CheckFailed, match="expected the new state \\(x_new, v_new\\), that is a tuple of two numbers .*any sequence of two"):
         checks.semi_implicit_euler_step(lambda *a: np.array([step(*a)]))
     with pytest.raises(checks.CheckFailed, match="in the returned pair, expected a single number"):
         checks.semi_implicit_euler_step(lambda *a: ("x", 1.0))

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import linecache
 import math
+import re
 import warnings
 import zlib
 from dataclasses import dataclass, field
@@ -255,6 +256,22 @@ class Mistake:
     func: Callable
     hint: str
     detail: Callable[[Case], str] | None = None
+    #: For a mistake that is a small shift rather than a formula (a scan stopped one step short):
+    #: the relative interval ``(low, high)`` of ``(answer - expected) / |expected|`` it stands
+    #: for. ``func`` is then one answer inside it, which the cases must tell from the reference.
+    band: tuple[float, float] | None = None
+
+    def agrees(self, exercise: "Exercise", got, wrong, expected) -> bool:
+        """Whether the student's ``got`` is this mistake's answer ``wrong`` on one case."""
+        if self.band is None:
+            return exercise.same_answer(got, wrong)
+        if exercise._shape_problem(got, expected) or not exercise._finite(got):
+            return False
+        g, e = exercise._values(got), exercise._values(expected)
+        if not np.all(np.isfinite(e)) or np.any(e == 0):
+            return False
+        rel = (g - e) / np.abs(e)
+        return bool(np.all((self.band[0] <= rel) & (rel <= self.band[1])))
 
     def message(self, failing: Case) -> str:
         """The hint, with the failing case's detail when the mistake has one."""
@@ -322,11 +339,12 @@ class Exercise:
         """
         refused = _refused(got)
         if refused in ("dict", "set", "frozenset") and self.kind in ("pair", "float"):
-            shape = "two numbers" if self.kind == "pair" else "a single number"
-            names = self.answer or ("a tuple of two numbers" if self.kind == "pair" else "a number")
-            return (f"your function returned a {refused}; the exercise asks for {names} "
-                    f"({shape}, in that order): return the values themselves, as a tuple "
-                    f"(return a, b), not a {refused} of them")
+            shape = "two numbers, in that order" if self.kind == "pair" else "a single number"
+            asked = self.answer or ("a tuple of two numbers" if self.kind == "pair" else "a number")
+            named = re.search(r"\(([^()]*,[^()]*)\)", asked) if self.kind == "pair" else None
+            fix = f"return {named[1]}" if named else "return the values themselves"
+            return (f"your function returned a {refused}, but the exercise asks for {asked} "
+                    f"({shape}): {fix}, a tuple, not a {refused} of them")
         if refused:
             return (f"your function returned an instance of {refused}, which is not plain data: "
                     f"return Python or numpy numbers, strings, tuples, lists or numpy arrays")
@@ -441,7 +459,8 @@ class Exercise:
                     if outcome.kind != "raised":
                         break
                     continue
-                same = outcome.kind == "value" and self.same_answer(outcome.value, wrong)
+                same = outcome.kind == "value" and mistake.agrees(self, outcome.value, wrong,
+                                                                   expected)
                 agreed += same
                 if self.same_answer(wrong, expected):
                     continue

@@ -84,6 +84,7 @@ damping_regime = register(Exercise(
     "damping_regime", ("m", "k", "b"), _ref_regime, _cases_regime, "str", choices=model.REGIMES,
     notebook=NOTEBOOK,
     forbidden=("pdlib.model.regime",),
+    answer="the regime's name",
     mistakes=[
         Mistake("no factor 2", lambda m, k, b: _ref_regime(m, k, 2 * b),
                 "you seem to compare b with sqrt(k m). Critical damping is b = 2 sqrt(k m): the "
@@ -130,6 +131,7 @@ critical_damping = register(Exercise(
     "critical_damping", ("m", "k"), _ref_critical_damping, lambda rng: cases_mk(rng), "float",
     notebook=NOTEBOOK,
     forbidden=("pdlib.model.critical_damping", "pdlib.model.critical_damping_unchecked"),
+    answer="the critical damping b_c (in kg/s)",
     mistakes=[
         Mistake("no factor 2", lambda m, k: math.sqrt(k * m),
                 "your value is half the critical damping: b_c = 2 sqrt(k m), from the zero of the "
@@ -139,6 +141,10 @@ critical_damping = register(Exercise(
                 "Check the units: b_c = 2 sqrt(k m)."),
         Mistake("no root", lambda m, k: 2 * k * m,
                 "you dropped the square root: b_c^2 = 4 k m, so b_c = 2 sqrt(k m)."),
+        Mistake("power precedence", lambda m, k: 2 * (k * m) ** 1 / 2,
+                "** binds tighter than / in Python: (k * m) ** 1/2 is ((k * m) ** 1) / 2, that is "
+                "k m / 2, so your 2 * (k * m) ** 1/2 is k m. Write the square root as "
+                "(k * m) ** 0.5 or math.sqrt(k * m): b_c = 2 sqrt(k m)."),
     ],
 ))
 
@@ -164,6 +170,7 @@ critically_damped_position = register(Exercise(
     forbidden=("pdlib.analytic.response", "pdlib.analytic.response_unchecked",
                "pdlib.analytic.flow", "pdlib.integrators.simulate",
                "pdlib.integrators.simulate_unchecked"),
+    answer="the positions x(t), one per time in t",
     mistakes=[
         Mistake("g = k/m", lambda t, x0, v0, m, k: np.exp(-(k / m) * t) * (x0 + (v0 + x0 * k / m) * t),
                 "you used g = k/m. The decay rate of the critically damped particle is g = sqrt(k/m)."),
@@ -176,6 +183,10 @@ critically_damped_position = register(Exercise(
         Mistake("underdamped formula", lambda t, x0, v0, m, k: x0 * np.exp(-math.sqrt(k / m) * t) * np.cos(math.sqrt(k / m) * t),
                 "that is an oscillation; at critical damping the frequency sqrt(k/m - g^2) is zero "
                 "and the solution is e^{-g t} (x0 + (v0 + g x0) t)."),
+        Mistake("ignores v0", lambda t, x0, v0, m, k: np.exp(-math.sqrt(k / m) * t)
+                * (x0 + math.sqrt(k / m) * x0 * t),
+                "your motion is the one released at rest: the initial velocity v0 is missing. The "
+                "coefficient of t is v0 + g x0, so that x'(0) = v0."),
     ],
 ))
 

@@ -49,6 +49,7 @@ position_with_target = register(Exercise(
     forbidden=("pdlib.analytic.response", "pdlib.analytic.response_unchecked", "pdlib.analytic.forced",
                "pdlib.integrators.simulate", "pdlib.integrators.simulate_unchecked",
                "pdlib.steps.exact_step"),
+    answer="the positions x(t), one per time in t",
     mistakes=[
         Mistake("not shifted back", lambda t, x0, v0, m, k, b, x_d: _towards_origin(t, x0 - x_d, v0, m, k, b),
                 "your curve settles at 0, not at x_d: you returned y(t) = x(t) - x_d, the motion "

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ... import model, settling
 from ..engine import Exercise, Mistake, case
 from ..questions import Hint, Question
@@ -36,6 +38,7 @@ time_to_within = register(Exercise(
     "time_to_within", ("eps", "x0", "m", "k"), _ref_time_to_within, _cases_time_to_within, "float",
     rtol=1e-7, atol=1e-10, notebook=NOTEBOOK, lambert_w=True,
     forbidden=("pdlib.settling.time_to_within",),
+    answer="the settling time (in s)",
     mistakes=[
         Mistake("W0 branch", lambda eps, x0, m, k: (-1 - lambert_w(-eps / (math.e * x0), 0)) / math.sqrt(k / m),
                 "you took the principal branch W_0 of the Lambert W function. Its root is not the "
@@ -157,6 +160,26 @@ def _slow_rate_crossing(x0, v0, m, k, b, x_d):
     return t if t > 0 else math.inf
 
 
+def _underdamped_everywhere(x0, v0, m, k, b, x_d):
+    """The underdamped crossing formula, NaN (or inf) wherever the damping is not underdamped."""
+    a, w = _flipped(x0, v0, x_d)
+    sigma = -b / (2 * m)
+    wd = np.sqrt(np.float64(k / m - sigma * sigma))
+    return float(np.arctan2(a * wd, sigma * a - w) / wd)
+
+
+def _regime_of(c) -> str:
+    """The regime of a failing case, in the words of the underdamped formula's hint."""
+    m, k, b = c.kwargs["m"], c.kwargs["k"], c.kwargs["b"]
+    if k == 0:
+        return f"This case has no spring (k = 0, b = {b:g}): the damper alone, no oscillation."
+    bc = 2.0 * math.sqrt(k * m)
+    regime = model.regime(m, k, b)
+    relation = {"critical": "=", "overdamped": ">", "underdamped": "<"}[regime]
+    return (f"This case is {regime}: b = {b:.10g} {relation} 2 sqrt(k m) = {bc:.10g}; use the "
+            f"{regime} solution there.")
+
+
 def _cases_crossing_time(rng):
     out = [case(x0=1.5, v0=-0.5, m=2.0, k=8.0, b=2.5, x_d=0.3),    # generic: underdamped
            case(x0=1.0, v0=0.0, m=1.0, k=4.0, b=1.0, x_d=0.0),     # underdamped, from rest
@@ -192,6 +215,7 @@ crossing_time = register(Exercise(
     "float", rtol=1e-9, atol=1e-12, notebook=NOTEBOOK,
     forbidden=("pdlib.settling.crossing_time",),
     allow_infinity=True,
+    answer="the first crossing time (in s, or math.inf)",
     mistakes=[
         Mistake("always inf", lambda x0, v0, m, k, b, x_d: math.inf,
                 "you returned inf, \"it never gets there\". Misconception I is about coming to "
@@ -228,5 +252,11 @@ crossing_time = register(Exercise(
                 "decided by the fast one: e(t) = A e^{s_slow t} + B e^{s_fast t} with "
                 "A = (v0 - s_fast e0) / (s_slow - s_fast) changes sign iff v0 / e0 < s_fast, at "
                 "t = ln((v0 - s_slow e0) / (v0 - s_fast e0)) / (s_slow - s_fast)."),
+        Mistake("underdamped formula everywhere", _underdamped_everywhere,
+                "you used the underdamped formula t = atan2(e0 w_d, sigma e0 - v0) / w_d in every "
+                "regime. It holds only while b < 2 sqrt(k m); otherwise w_d = sqrt(k/m - sigma^2) "
+                "is not real (NaN) and the particle does not oscillate: it crosses once, at the "
+                "root of the critically or overdamped solution, or never (math.inf).",
+                detail=_regime_of),
     ],
 ))

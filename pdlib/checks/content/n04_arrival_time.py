@@ -120,6 +120,7 @@ slowest_segment = register(Exercise(
     "slowest_segment", ("x0", "v0", "x_d", "m", "k", "b", "eps"), _ref_slowest_segment,
     _cases_slowest_segment, "float", rtol=0.0, atol=0.0, notebook=NOTEBOOK,
     forbidden=("pdlib.settling.time_to_within",),
+    answer="the index of the slowest segment (counted from 0)",
     mistakes=[
         Mistake("farthest", lambda x0, v0, x_d, m, k, b, eps: int(np.argmax(np.abs(np.subtract(x0, x_d)))),
                 "you picked the segment that starts farthest from its target. With the same gains the "
@@ -146,6 +147,11 @@ slowest_segment = register(Exercise(
                 "your segments all seem to head for 0: you measured the distance from the origin "
                 "instead of from each segment's own target. By the change of variable of the "
                 "non-zero-target chapter a segment is the motion towards 0 from (x0 - x_d, v0)."),
+        Mistake("counted from 1", lambda x0, v0, x_d, m, k, b, eps:
+                _ref_slowest_segment(x0, v0, x_d, m, k, b, eps) + 1,
+                "your index is one too large: Python counts from 0, so the first segment is index "
+                "0 and the last len(x0) - 1. numpy.argmax already returns such an index: do not "
+                "add 1."),
     ],
 ))
 
@@ -208,6 +214,7 @@ stiffness_for_deadline = register(Exercise(
     "stiffness_for_deadline", ("x0", "v0", "x_d", "m", "eps", "deadline"), _ref_stiffness_for_deadline,
     _cases_stiffness_for_deadline, "float", rtol=1e-8, atol=1e-10, notebook=NOTEBOOK,
     forbidden=("pdlib.bvp.arrival_gains", "pdlib.settling.time_to_within"), lambert_w=True,
+    answer="the stiffness k (in N/m)",
     mistakes=[
         Mistake("first segment", _one_segment(lambda x0, v0, x_d: 0),
                 "your stiffness gets the first segment in on time, but not every segment: the same "

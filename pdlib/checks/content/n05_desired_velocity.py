@@ -40,7 +40,7 @@ def _ref_steady_state(m, k, b, x_d, v_d):
 
 
 def _cases_steady_state(rng):
-    out = [case(m=3.0, k=2.0, b=5.0, x_d=-1.0, v_d=2.0), case(m=1.0, k=4.0, b=4.0, x_d=0.0, v_d=-1.0),
+    out = [case(m=3.0, k=2.0, b=5.0, x_d=-1.0, v_d=1.5), case(m=1.0, k=4.0, b=4.0, x_d=0.0, v_d=-1.5),
            case(m=2.0, k=8.0, b=1.0, x_d=0.5, v_d=0.0)]
     for _ in range(10):
         out.append(case(m=float(rng.uniform(0.2, 5)), k=float(rng.uniform(0.5, 50)),
@@ -53,6 +53,7 @@ steady_state = register(Exercise(
     "steady_state", ("m", "k", "b", "x_d", "v_d"), _ref_steady_state, _cases_steady_state, "float",
     notebook=NOTEBOOK,
     forbidden=("pdlib.model.steady_state",),
+    answer="the resting position (in m)",
     mistakes=[
         Mistake("paper's typo b/m", lambda m, k, b, x_d, v_d: x_d + b * v_d / m,
                 "your answer is x_d + (b/m) v_d: that is the paper's typo; check the units. "
@@ -68,6 +69,10 @@ steady_state = register(Exercise(
         Mistake("final velocity", lambda m, k, b, x_d, v_d: v_d,
                 "you returned v_d, but the question is where the particle rests. v_d is not its "
                 "final velocity (that is 0); it only shifts the resting position."),
+        Mistake("floor division", lambda m, k, b, x_d, v_d: x_d + b * v_d // k,
+                "// is floor division: it rounds the quotient down to a whole number "
+                "(7.5 // 2 is 3.0, -0.5 // 2 is -1.0). The offset is the true quotient: "
+                "x_d + b * v_d / k."),
     ],
 ))
 
@@ -115,6 +120,7 @@ pd_force = register(Exercise(
     "pd_force", ("x", "v", "x_d", "v_d", "k", "b"), _ref_pd_force, _cases_pd_force, "float",
     notebook=NOTEBOOK,
     forbidden=("pdlib.model.pd_force", "pdlib.model.pd_force_unchecked"),
+    answer="the force (in N)",
     mistakes=[
         Mistake("ignores v_d", lambda x, v, x_d, v_d, k, b: k * (x_d - x) - b * v,
                 "your force ignores the desired velocity: the damper acts on the velocity error, "

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from ... import model, stability, steps
-from ..engine import Exercise, Mistake, case
+from ..engine import CLOSE_RTOL, Exercise, Mistake, case
 from ..questions import Hint, Question
 from ..registry import register
 from ._common import cases_mk
@@ -46,6 +46,7 @@ semi_implicit_euler_step = register(Exercise(
     _cases_semi_implicit_step, "pair", rtol=1e-12, atol=1e-14, notebook=NOTEBOOK,
     forbidden=("pdlib.steps.semi_implicit_euler_step", "pdlib.steps.update_coefficients",
                "pdlib.integrators.simulate", "pdlib.integrators.simulate_unchecked"),
+    answer="the new state (x_new, v_new)",
     mistakes=[
         Mistake("explicit Euler", lambda x, v, dt, m, k, b, x_d: (
             x + dt * v, v + dt * (-k * (x - x_d) - b * v) / m),
@@ -97,6 +98,7 @@ max_stable_dt = register(Exercise(
     notebook=NOTEBOOK,
     forbidden=("pdlib.stability.stability_limit", "pdlib.stability.max_stiffness",
                "pdlib.stability.is_stable"),
+    answer="the largest stable step (in s)",
     mistakes=[
         Mistake("inverted", lambda m, k: 2 * math.sqrt(k / m),
                 "your value has units 1/s: the limit is dt * omega < 2 with omega = sqrt(k/m), "
@@ -109,6 +111,18 @@ max_stable_dt = register(Exercise(
         Mistake("explicit Euler", lambda m, k: 0.0,
                 "explicit Euler has no stable step for an undamped spring, but semi-implicit Euler "
                 "does: dt < 2 / omega."),
+        Mistake("one step short", lambda m, k: 0.99 * _ref_max_stable_dt(m, k),
+                "your step lies just below the limit (by less than 5 %): a scan over time steps "
+                "that returns the last step still stable stops one step short of it, and a finer "
+                "grid only moves it closer. The limit is where the update matrix's eigenvalues "
+                "leave the unit circle: solve for it, dt = 2 sqrt(m/k).",
+                band=(-0.05, -CLOSE_RTOL)),
+        Mistake("one step long", lambda m, k: 1.01 * _ref_max_stable_dt(m, k),
+                "your step lies just above the limit (by less than 5 %): a scan over time steps "
+                "that returns the first unstable step, or counts one step too many, lands one step "
+                "past it. The limit is where the update matrix's eigenvalues leave the unit "
+                "circle: solve for it, dt = 2 sqrt(m/k).",
+                band=(CLOSE_RTOL, 0.05)),
     ],
 ))
 
@@ -193,6 +207,7 @@ semi_implicit_max_dt = register(Exercise(
     forbidden=("pdlib.stability.max_time_step", "pdlib.stability.stability_limit",
                "pdlib.stability.max_stiffness", "pdlib.stability.numeric_limit",
                "pdlib.stability.is_stable", "pdlib.stability.is_stable_unchecked"),
+    answer="the largest stable step (in s)",
     mistakes=[
         Mistake("undamped limit", _undamped,
                 "2 / omega_0 is the limit of the undamped spring. Damping does not widen "
@@ -239,6 +254,7 @@ stable_pd_max_stiffness = register(Exercise(
                "pdlib.stability.numeric_limit", "pdlib.stability.is_stable",
                "pdlib.stability.is_stable_unchecked"),
     allow_infinity=True,
+    answer="the largest stable stiffness (in N/m, or math.inf)",
     mistakes=[
         Mistake("unconditionally stable", lambda m, b, dt: math.inf,
                 "you returned inf: stable PD is not unconditionally stable. With the damping gain b "

@@ -38,6 +38,7 @@ ramp_lag = register(Exercise(
     notebook=NOTEBOOK,
     forbidden=("pdlib.tracking.feedforward.ramp_lag", "pdlib.model.steady_state",
                "pdlib.tracking.frequency.frequency_lag"),
+    answer="the lag L (in m)",
     mistakes=[
         Mistake("b/m slip", lambda m, k, b, speed: b * speed / m,
                 "your lag is b speed / m, the b/m slip of Misconception III again; check the "
@@ -51,6 +52,10 @@ ramp_lag = register(Exercise(
                 "speed / omega_0 is the distance covered in 1/omega_0, a guess from the time "
                 "scale. The lag time is b/k (from k L = b speed): 2 / omega_0 at critical "
                 "damping, twice yours, and different again for any other damping."),
+        Mistake("mass over damping", lambda m, k, b, speed: m * speed / b,
+                "m speed / b is a length, but not this one: it is the distance covered in the "
+                "damper's time m/b. At constant speed nothing accelerates and the mass drops out; "
+                "the spring balances the damper, k L = b speed, so L = (b/k) speed."),
     ],
 ))
 
@@ -86,6 +91,7 @@ feedforward_target = register(Exercise(
     "feedforward_target", ("r", "r_dot", "r_ddot", "m", "k", "b"), _ref_feedforward_target,
     _cases_feedforward_target, "array", notebook=NOTEBOOK,
     forbidden=("pdlib.tracking.feedforward.feedforward_target",),
+    answer="the targets x_d, one per sample of r",
     mistakes=[
         Mistake("no inertia", lambda r, r_dot, r_ddot, m, k, b: r + b * r_dot / k,
                 "the inertia term m r'' / k is missing: without it the particle falls behind "
@@ -138,6 +144,7 @@ held_swing_lag = register(Exercise(
     "held_swing_lag", ("m", "k", "b", "omega", "sample_dt", "feedforward"), _ref_held_swing_lag,
     _cases_held_swing_lag, "float", rtol=1e-9, atol=1e-12, notebook=NOTEBOOK,
     forbidden=("pdlib.tracking.frequency.frequency_lag", "pdlib.tracking.frequency.frequency_response"),
+    answer="the lag (in s)",
     mistakes=[
         Mistake("no hold", lambda m, k, b, omega, sample_dt, feedforward: _lag(m, k, b, omega, 0.0, feedforward),
                 "your lag is the control law's alone, as if the controller saw the spline itself. "

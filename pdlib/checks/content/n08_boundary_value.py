@@ -50,6 +50,7 @@ arrival_stiffness = register(Exercise(
     "arrival_stiffness", ("x0", "v0", "T", "eps", "m"), _ref_arrival_stiffness, _cases_arrival_stiffness,
     "float", rtol=1e-7, atol=1e-10, notebook=NOTEBOOK, lambert_w=True,
     forbidden=("pdlib.bvp.arrival_gains",),
+    answer="the stiffness k (in N/m)",
     mistakes=[
         Mistake("W0 branch", lambda x0, v0, T, eps, m: _arrival_other_branch(x0, v0, T, eps, m),
                 "you took the principal branch W_0: where it gives a positive exponent, that is the "
@@ -124,6 +125,7 @@ setpoint_for_end_velocity = register(Exercise(
     "setpoint_for_end_velocity", ("x0", "v0", "x_d", "v_d", "T", "m"), _ref_setpoint, _cases_setpoint,
     "float", rtol=1e-7, atol=1e-10, notebook=NOTEBOOK,
     forbidden=("pdlib.bvp.arrival_gains_with_velocity", "pdlib.bvp.setpoint", "pdlib.bvp.end_velocity"),
+    answer="the setpoint s (in m)",
     mistakes=[
         Mistake("aims at x_d", lambda x0, v0, x_d, v_d, T, m: x_d,
                 "you returned x_d, the spring anchored at the target. That particle never reaches "

@@ -38,6 +38,7 @@ computed_torque = register(Exercise(
     "computed_torque", ("q", "qd", "q_ref", "qd_ref", "qdd_ref", "kp", "kd", "m", "l", "g"),
     _ref_computed_torque, _cases_computed_torque, "float", notebook=NOTEBOOK,
     forbidden=("pdlib.arm.pendulum.computed_torque",),
+    answer="the torque (in N m)",
     mistakes=[
         Mistake("no gravity compensation", lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g:
                 m * l * l * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q)),
@@ -65,6 +66,12 @@ computed_torque = register(Exercise(
                 m * l * l * (qdd_ref + kd * (qd - qd_ref) + kp * (q - q_ref)) + m * g * l * math.sin(q),
                 "the error terms have the wrong sign: with e = q_ref - q the feedback is "
                 "kp (q_ref - q) + kd (qd_ref - qd)."),
+        Mistake("degrees", lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g:
+                m * l * l * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q))
+                + m * g * l * math.sin(math.radians(q)),
+                "you converted q to radians before the sine (math.radians, or * pi / 180), as if "
+                "it were in degrees. The angles here are in radians already, and math.sin takes "
+                "radians: the gravity torque is m g l sin(q)."),
     ],
 ))
 
@@ -109,6 +116,7 @@ inertia_scaled_gains = register(Exercise(
     _cases_inertia_scaled_gains, "pair", notebook=NOTEBOOK,
     forbidden=("pdlib.arm.control.inertia_scaled_gains",
                "pdlib.arm.control.inertia_scaled_gains_unchecked"),
+    answer="the gains (k, b)",
     mistakes=[
         Mistake("per unit inertia", lambda inertia, zeta, omega: (omega**2, 2 * zeta * omega),
                 "your gains are those of a unit inertia (the per-unit-inertia gains kp, kd of "
@@ -160,6 +168,7 @@ pendulum_rest_angle = register(Exercise(
     "pendulum_rest_angle", ("q_ref", "kp", "m", "l", "g"), _ref_pendulum_rest_angle,
     _cases_pendulum_rest_angle, "float", rtol=1e-9, atol=1e-10, notebook=NOTEBOOK,
     forbidden=("pdlib.arm.pendulum.rest_angle",),
+    answer="the resting angle (in rad)",
     mistakes=[
         Mistake("no sag", lambda q_ref, kp, m, l, g: q_ref,
                 "you returned q_ref, as if the joint were the particle of the earlier chapters with "
@@ -185,5 +194,9 @@ pendulum_rest_angle = register(Exercise(
         Mistake("no lever arm", lambda q_ref, kp, m, l, g: _ref_pendulum_rest_angle(q_ref, kp, m, 1.0, g),
                 "the weight m g acts at the distance l from the pivot, so its torque is "
                 "m g l sin q (N m), not m g sin q (N)."),
+        Mistake("degrees", lambda q_ref, kp, m, l, g: math.degrees(_ref_pendulum_rest_angle(q_ref, kp, m, l, g)),
+                "your angle is in degrees. q_ref is in radians, and so is the answer (math.sin and "
+                "numpy measure angles in radians): return the angle without math.degrees or "
+                "* 180 / pi."),
     ],
 ))
