@@ -59,8 +59,9 @@ def _differ(ex, a, b) -> bool:
 
 
 def _telling(ex, first, second, cases) -> int:
-    return sum(_differ(ex, a, b) for a, b in
-               zip(_answers(ex, first, cases), _answers(ex, second, cases)))
+    return sum(
+        _differ(ex, a, b) for a, b in zip(_answers(ex, first, cases), _answers(ex, second, cases))
+    )
 
 
 PAIRS = [(ex, mk) for ex in EXERCISES for mk in ex.mistakes]
@@ -73,8 +74,7 @@ def test_each_mistake_differs_from_the_reference_on_two_fixed_cases(ex, mistake)
     assert n >= MIN_TELLING_CASES, f"{ex.name}: {mistake.name} differs on {n} fixed case(s)"
 
 
-@pytest.mark.parametrize("ex, a, b", MISTAKE_PAIRS,
-                         ids=lambda v: getattr(v, "name", None))
+@pytest.mark.parametrize("ex, a, b", MISTAKE_PAIRS, ids=lambda v: getattr(v, "name", None))
 def test_each_two_mistakes_differ_on_two_fixed_cases(ex, a, b):
     n = _telling(ex, a.func, b.func, fixed_cases(ex))
     assert n >= MIN_TELLING_CASES, f"{ex.name}: {a.name} and {b.name} differ on {n} fixed case(s)"
@@ -83,7 +83,9 @@ def test_each_two_mistakes_differ_on_two_fixed_cases(ex, a, b):
 @pytest.mark.parametrize("ex", EXERCISES, ids=lambda e: e.name)
 def test_the_first_fixed_case_is_generic(ex):
     first = ex.cases()[0].kwargs
-    scalars = {k: v for k, v in first.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    scalars = {
+        k: v for k, v in first.items() if isinstance(v, (int, float)) and not isinstance(v, bool)
+    }
     assert not [k for k, v in scalars.items() if v in (0, 1)], (ex.name, first)
     if "m" in scalars and "k" in scalars:
         assert scalars["m"] != scalars["k"], (ex.name, first)

@@ -29,9 +29,10 @@ def hint_of(check, func) -> str:
 
 # --- the three misleading hints ----------------------------------------------------------------
 
+
 def test_a_power_precedence_slip_is_not_called_half_the_critical_damping():
     def critical_damping(m, k):
-        return 2 * (k*m)**1/2
+        return 2 * (k * m) ** 1 / 2
 
     hint = hint_of(checks.critical_damping, critical_damping)
     assert "half the critical damping" not in hint
@@ -50,7 +51,7 @@ def test_a_forgotten_v0_is_not_called_an_oscillation():
 
 def test_m_speed_over_b_is_not_called_m_speed_over_k():
     def ramp_lag(m, k, b, speed):
-        return m*speed/b
+        return m * speed / b
 
     message = message_of(checks.ramp_lag, ramp_lag)
     assert "m speed / k is not a length" not in message
@@ -74,17 +75,23 @@ def test_a_mistake_needs_two_cases_that_tell_it_from_the_reference():
     """A mistake that differs from the reference on one case only is never named."""
     ex = checks.critical_damping
     only = ex.cases()[0]
-    lone = engine.Mistake("lone", lambda m, k: (ex.reference(m, k) + 1.0
-                                                if (m, k) == tuple(only.args())
-                                                else ex.reference(m, k)), "LONE HINT")
-    probe = engine.Exercise(ex.name, ex.params, ex.reference, ex.make_cases, ex.kind,
-                            mistakes=[lone])
+    lone = engine.Mistake(
+        "lone",
+        lambda m, k: (
+            ex.reference(m, k) + 1.0 if (m, k) == tuple(only.args()) else ex.reference(m, k)
+        ),
+        "LONE HINT",
+    )
+    probe = engine.Exercise(
+        ex.name, ex.params, ex.reference, ex.make_cases, ex.kind, mistakes=[lone]
+    )
     with pytest.raises(checks.CheckFailed) as info:
         probe(lone.func)
     assert "LONE HINT" not in str(info.value)
 
 
 # --- mistakes students make, each with its hint --------------------------------------------------
+
 
 def test_floor_division():
     def steady_state(m, k, b, x_d, v_d):
@@ -122,7 +129,9 @@ def test_an_index_counted_from_one():
     assert "Python counts from 0" in hint_of(checks.slowest_segment, slowest_segment)
 
 
-@pytest.mark.parametrize("steps, words", [(-1, "stops one step short of it"), (+1, "lands one step past it")])
+@pytest.mark.parametrize(
+    "steps, words", [(-1, "stops one step short of it"), (+1, "lands one step past it")]
+)
 def test_a_scan_one_step_off(steps, words):
     def max_stable_dt(m, k):
         grid = np.linspace(0.0, 3.7 * math.sqrt(m / k), 1001)[1:]
@@ -157,8 +166,10 @@ def test_the_underdamped_formula_outside_its_regime_names_the_regime_in_one_warn
     assert len(warning_lines) == 1, message
     assert warning_lines[0].startswith("Your code raised ") and "invalid value" in warning_lines[0]
     assert "first at " in warning_lines[0] and ", line " in warning_lines[0]
-    assert ("wd = np.sqrt(k / m - sigma**2)" in warning_lines[0]
-            or "return float(np.arctan2(a * wd, sigma * a - w) / wd)" in warning_lines[0])
+    assert (
+        "wd = np.sqrt(k / m - sigma**2)" in warning_lines[0]
+        or "return float(np.arctan2(a * wd, sigma * a - w) / wd)" in warning_lines[0]
+    )
 
 
 def test_a_passing_check_with_warnings_says_so_in_one_line(capsys):
@@ -173,8 +184,10 @@ def test_a_passing_check_with_warnings_says_so_in_one_line(capsys):
     assert "RuntimeWarnings: overflow encountered in exp" in out[1]
 
 
-@pytest.mark.parametrize("answer", [lambda inertia, zeta, omega: {"k": 1.0, "b": 2.0},
-                                    lambda inertia, zeta, omega: {1.0, 2.0}])
+@pytest.mark.parametrize(
+    "answer",
+    [lambda inertia, zeta, omega: {"k": 1.0, "b": 2.0}, lambda inertia, zeta, omega: {1.0, 2.0}],
+)
 def test_a_dict_where_a_tuple_is_asked_names_the_tuple(answer):
     message = message_of(checks.inertia_scaled_gains, answer)
     assert "not plain data" not in message
@@ -186,7 +199,8 @@ def test_a_list_of_the_wrong_length_names_the_tuple():
     assert "expected the new state (x_new, v_new), that is a tuple of two numbers" in message
 
 
-# --- cells as the student sees them ----------------------------------------------------------------
+# --- cells as the student sees them --------------------------------------------------------
+
 
 def test_a_cell_is_named_by_its_prompt_and_first_line():
     assert checks.cell_name(9, "\n  import pdlib.checks  \nx = 1") == "In [9] (import pdlib.checks)"

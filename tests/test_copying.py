@@ -70,7 +70,7 @@ USES = {  # setup cell, expression calling the reference inside the solution
     "vars of the module": ("import pdlib", "vars(pdlib.model)['steady_state']"),
     "module __dict__": ("import pdlib", "pdlib.model.__dict__['steady_state']"),
     "re-export": ("import pdlib", "pdlib.steady_state"),
-    "through the checks' module": ("import pdlib.checks", "pdlib.checks.catalogue.model.steady_state"),
+    "through the checks' module": ("import pdlib.checks", "pdlib.checks.content.n05_desired_velocity.model.steady_state"),
 }
 
 
@@ -152,8 +152,8 @@ SOURCES = {
     "pdlib.__file__": ("import pdlib\nprint(pdlib.__file__)", 2, "pdlib.__file__"),
     "pdlib.__path__": ("import pdlib\nprint(pdlib.__path__)", 2, "pdlib.__path__"),
     "module __file__": ("import pdlib.model as pm\nsrc = open(pm.__file__).read()", 2, "pdlib.model.__file__"),
-    "checks' __file__": ("from pdlib import checks\nchecks.catalogue.__file__", 2, "__file__"),
-    "inspect.getsource": ("import inspect\nimport pdlib.checks\ninspect.getsource(pdlib.checks.catalogue)", 3,
+    "checks' __file__": ("from pdlib import checks\nchecks.content.n05_desired_velocity.__file__", 2, "__file__"),
+    "inspect.getsource": ("import inspect\nimport pdlib.checks\ninspect.getsource(pdlib.checks.content.n05_desired_velocity)", 3,
                           "inspect.getsource"),
     "getsourcefile imported": ("from inspect import getsourcefile as g\nimport pdlib\ng(pdlib.bvp)", 3,
                                "inspect.getsourcefile"),
@@ -219,7 +219,7 @@ READS = {
     "reference in the catalogue": ("from pdlib import checks", "checks.CATALOGUE['steady_state'].reference"),
     "deeper chain": ("import pdlib", "pdlib.checks.steady_state.reference.__call__"),
     "getattr": ("import pdlib.checks as c", "getattr(c.steady_state, 'reference')"),
-    "private reference": ("import pdlib.checks", "pdlib.checks.catalogue._ref_steady_state"),
+    "private reference": ("import pdlib.checks", "pdlib.checks.content.n05_desired_velocity._ref_steady_state"),
     "mistakes": ("import pdlib.checks", "pdlib.checks.steady_state.mistakes[0].func"),
 }
 
@@ -237,7 +237,7 @@ def test_reading_the_cases_in_a_loop_is_flagged():
 
 
 def test_importing_a_check_s_reference_is_flagged():
-    found = flags("from pdlib.checks.catalogue import _ref_steady_state as r", solution("r" + CALL))
+    found = flags("from pdlib.checks.content.n05_desired_velocity import _ref_steady_state as r", solution("r" + CALL))
     assert where(found) == {(None, 0, 1), (None, 1, 2)}
 
 

@@ -55,11 +55,13 @@ def cell_name(execution_count: int | None, source: str = "") -> str:
     'In [7]'
     """
     if execution_count is not None and (type(execution_count) is not int):
-        raise TypeError(f"execution_count must be an int or None, not "
-                        f"{type(execution_count).__name__}")
+        raise TypeError(
+            f"execution_count must be an int or None, not {type(execution_count).__name__}"
+        )
     if execution_count is not None and execution_count < 0:
-        raise ValueError(f"execution_count must be >= 0 (a cell's prompt number), "
-                         f"got {execution_count}")
+        raise ValueError(
+            f"execution_count must be >= 0 (a cell's prompt number), got {execution_count}"
+        )
     if not isinstance(source, str):
         raise TypeError(f"source must be a str (the cell's source), not {type(source).__name__}")
     prompt = f"In [{execution_count}]" if execution_count else "In [ ]"

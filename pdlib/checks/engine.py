@@ -80,7 +80,11 @@ def _clip(text: str) -> str:
 def _items(values: list, open_: str, close: str) -> str:
     """``values`` formatted between brackets, the middle left out when there are many."""
     if len(values) > PREVIEW_ITEMS:
-        shown = [_fmt(v) for v in values[:_PREVIEW_ENDS]] + ["..."] + [_fmt(v) for v in values[-_PREVIEW_ENDS:]]
+        shown = (
+            [_fmt(v) for v in values[:_PREVIEW_ENDS]]
+            + ["..."]
+            + [_fmt(v) for v in values[-_PREVIEW_ENDS:]]
+        )
     else:
         shown = [_fmt(v) for v in values]
     return open_ + ", ".join(shown) + ("," if close == ")" and len(values) == 1 else "") + close
@@ -121,7 +125,9 @@ def _what(value) -> str:
     """``value`` with its type named, unless the short form already names it."""
     text = _fmt(value)
     name = type(value).__name__
-    return text if isinstance(value, np.ndarray) or text.startswith(name + "(") else f"{name} {text}"
+    return (
+        text if isinstance(value, np.ndarray) or text.startswith(name + "(") else f"{name} {text}"
+    )
 
 
 def _nested(values) -> str:
@@ -143,19 +149,28 @@ def _complex_problem(got, lambert_w: bool) -> str:
     """Why a complex answer is refused where a real number is expected, and what to do."""
     parts = np.asarray(got)
     real = np.all(parts.imag == 0)
-    text = (f"expected real numbers, got the complex values {_fmt(got)}" if parts.ndim else
-            f"expected a real number (float), got the complex value {_fmt(got)}")
+    text = (
+        f"expected real numbers, got the complex values {_fmt(got)}"
+        if parts.ndim
+        else f"expected a real number (float), got the complex value {_fmt(got)}"
+    )
     if lambert_w:
-        text += (": scipy.special.lambertw returns a complex number (complex dtype) even where "
-                 "W_k of a real argument is real (W_0 for z >= -1/e, W_{-1} for -1/e <= z < 0)")
+        text += (
+            ": scipy.special.lambertw returns a complex number (complex dtype) even where "
+            "W_k of a real argument is real (W_0 for z >= -1/e, W_{-1} for -1/e <= z < 0)"
+        )
         if real:
             return text + "; take its real part, lambertw(z, k).real"
-        return text + ("; a non-zero imaginary part means the argument is outside that real range "
-                       "(below -1/e, or positive for W_{-1}): check the argument and the branch")
+        return text + (
+            "; a non-zero imaginary part means the argument is outside that real range "
+            "(below -1/e, or positive for W_{-1}): check the argument and the branch"
+        )
     if real:
         return text + ", whose imaginary part is 0: return its real part, value.real"
-    return text + ("; a real answer has no imaginary part: look for the square root or logarithm "
-                   "of a negative number")
+    return text + (
+        "; a real answer has no imaginary part: look for the square root or logarithm "
+        "of a negative number"
+    )
 
 
 def _number_problem(got, lambert_w: bool = False) -> str | None:
@@ -164,7 +179,9 @@ def _number_problem(got, lambert_w: bool = False) -> str | None:
         got = got[()]
     if isinstance(got, (complex, np.complexfloating)):
         return _complex_problem(got, lambert_w)
-    if isinstance(got, (bool, np.bool_)) or not isinstance(got, (int, float, np.integer, np.floating)):
+    if isinstance(got, (bool, np.bool_)) or not isinstance(
+        got, (int, float, np.integer, np.floating)
+    ):
         return f"expected a single number (a Python or numpy scalar), got {_what(got)}"
     return None
 
@@ -177,14 +194,18 @@ def _array_problem(got, shape: tuple, lambert_w: bool = False) -> str | None:
     try:
         arr = np.asarray(got)
     except (ValueError, TypeError) as exc:
-        return (f"expected an array of numbers of shape {shape}, got {what}, which numpy.asarray "
-                f"cannot turn into an array ({str(exc).split('.')[0]}): give every row the same "
-                f"length and fill it with numbers")
+        return (
+            f"expected an array of numbers of shape {shape}, got {what}, which numpy.asarray "
+            f"cannot turn into an array ({str(exc).split('.')[0]}): give every row the same "
+            f"length and fill it with numbers"
+        )
     if arr.dtype.kind == "c":
         return "in the returned array, " + _complex_problem(arr, lambert_w)
     if arr.dtype.kind not in "iuf":
-        return (f"expected an array of numbers of shape {shape}, got {what}, which numpy.asarray "
-                f"turns into an array of dtype {arr.dtype}, not of numbers")
+        return (
+            f"expected an array of numbers of shape {shape}, got {what}, which numpy.asarray "
+            f"turns into an array of dtype {arr.dtype}, not of numbers"
+        )
     if arr.shape != shape:
         return f"expected an array of shape {shape} (one value per time), got shape {arr.shape}"
     return None
@@ -197,8 +218,10 @@ def _pair_problem(got, lambert_w: bool = False) -> str | None:
     else:
         ok = isinstance(got, (tuple, list)) and len(got) == 2
     if not ok:
-        return (f"expected a tuple of two numbers (or any sequence of two: a list, a numpy array "
-                f"of two), got {_what(got)}")
+        return (
+            f"expected a tuple of two numbers (or any sequence of two: a list, a numpy array "
+            f"of two), got {_what(got)}"
+        )
     for part in got:
         problem = _number_problem(part, lambert_w)
         if problem:
@@ -325,8 +348,9 @@ class Exercise:
         the grader passes a fresh seed for every grading run.
         """
         key = sum(map(ord, self.name))
-        rng = np.random.default_rng(key if seed is None
-                                    else [int(seed), zlib.crc32(self.name.encode())])
+        rng = np.random.default_rng(
+            key if seed is None else [int(seed), zlib.crc32(self.name.encode())]
+        )
         return self.make_cases(rng)
 
     def _expected_words(self) -> str:
@@ -343,15 +367,21 @@ class Exercise:
             asked = self.answer or ("a tuple of two numbers" if self.kind == "pair" else "a number")
             named = re.search(r"\(([^()]*,[^()]*)\)", asked) if self.kind == "pair" else None
             fix = f"return {named[1]}" if named else "return the values themselves"
-            return (f"your function returned a {refused}, but the exercise asks for {asked} "
-                    f"({shape}): {fix}, a tuple, not a {refused} of them")
+            return (
+                f"your function returned a {refused}, but the exercise asks for {asked} "
+                f"({shape}): {fix}, a tuple, not a {refused} of them"
+            )
         if refused:
-            return (f"your function returned an instance of {refused}, which is not plain data: "
-                    f"return Python or numpy numbers, strings, tuples, lists or numpy arrays")
+            return (
+                f"your function returned an instance of {refused}, which is not plain data: "
+                f"return Python or numpy numbers, strings, tuples, lists or numpy arrays"
+            )
         if self.kind == "str":
             if not isinstance(got, str):
-                return (f"expected {self._expected_words()}a string (one of "
-                        f"{', '.join(map(repr, self.choices))}), got {_what(got)}")
+                return (
+                    f"expected {self._expected_words()}a string (one of "
+                    f"{', '.join(map(repr, self.choices))}), got {_what(got)}"
+                )
             if got not in self.choices:
                 return f"expected one of {', '.join(map(repr, self.choices))}, got {got!r}"
             return None
@@ -364,7 +394,7 @@ class Exercise:
         else:
             raise AssertionError(self.kind)
         if problem and problem.startswith("expected ") and self.answer:
-            problem = f"expected {self.answer}, that is " + problem[len("expected "):]
+            problem = f"expected {self.answer}, that is " + problem[len("expected ") :]
         return problem
 
     def _values(self, answer) -> np.ndarray:
@@ -415,12 +445,14 @@ class Exercise:
         return self._within(got, expected, CLOSE_RTOL)
 
     def _close_hint(self) -> str:
-        return (f"your answer is close to the expected one (within relative {_num(CLOSE_RTOL)}) but "
-                f"not within this check's tolerance (relative {_num(self.rtol)}, absolute "
-                f"{_num(self.atol)}). That is typical of a root finder stopped too early (brentq, "
-                f"newton or fsolve with their default tolerances: pass e.g. xtol=1e-14, rtol=1e-14) "
-                f"or of a time step too coarse: tighten the tolerance or the step, or use the "
-                f"closed form.")
+        return (
+            f"your answer is close to the expected one (within relative {_num(CLOSE_RTOL)}) but "
+            f"not within this check's tolerance (relative {_num(self.rtol)}, absolute "
+            f"{_num(self.atol)}). That is typical of a root finder stopped too early (brentq, "
+            f"newton or fsolve with their default tolerances: pass e.g. xtol=1e-14, rtol=1e-14) "
+            f"or of a time step too coarse: tighten the tolerance or the step, or use the "
+            f"closed form."
+        )
 
     def telling_cases(self, mistake: Mistake, cases: list[Case]) -> list[int]:
         """Indices of the cases on which ``mistake`` and the reference differ.
@@ -459,8 +491,9 @@ class Exercise:
                     if outcome.kind != "raised":
                         break
                     continue
-                same = outcome.kind == "value" and mistake.agrees(self, outcome.value, wrong,
-                                                                   expected)
+                same = outcome.kind == "value" and mistake.agrees(
+                    self, outcome.value, wrong, expected
+                )
                 agreed += same
                 if self.same_answer(wrong, expected):
                     continue
@@ -505,11 +538,17 @@ class Exercise:
         """
         head = f"✘ {self.name} is not right yet."
         if not callable(student):
-            raise CheckFailed(f"{head}\nThe check needs your function itself: call "
-                              f"pdlib.checks.{self.name}({self.name}), without parentheses after "
-                              f"the name; got {_what(student)}.")
-        if not (isinstance(timeout, (int, float)) and not isinstance(timeout, bool)
-                and math.isfinite(timeout) and timeout > 0):
+            raise CheckFailed(
+                f"{head}\nThe check needs your function itself: call "
+                f"pdlib.checks.{self.name}({self.name}), without parentheses after "
+                f"the name; got {_what(student)}."
+            )
+        if not (
+            isinstance(timeout, (int, float))
+            and not isinstance(timeout, bool)
+            and math.isfinite(timeout)
+            and timeout > 0
+        ):
             raise ValueError(f"timeout must be a finite number of seconds > 0, got {timeout!r}")
         cases = self.cases()
         with warnings.catch_warnings(record=True) as caught:
@@ -523,8 +562,9 @@ class Exercise:
             return
         raise CheckFailed(message, status=verdict.status)
 
-    def judge(self, cases: list[Case], outcomes: list[Outcome],
-              timeout: float = CASE_TIMEOUT) -> "Verdict":
+    def judge(
+        self, cases: list[Case], outcomes: list[Outcome], timeout: float = CASE_TIMEOUT
+    ) -> "Verdict":
         """The verdict on a student's outcomes, one per case, against the reference.
 
         Runs wherever the reference runs: the in-notebook check calls it in the student's
@@ -538,47 +578,66 @@ class Exercise:
         if outcomes and all(o.kind == "missing" for o in outcomes):
             return Verdict("error", f"{head}\nThe notebook defines no function named {self.name}.")
         if all(o.kind == "not implemented" for o in outcomes):
-            return Verdict("not attempted", f"… {self.name}: not attempted yet. Replace the line "
-                           f"raise NotImplementedError(...) with your solution, then run this "
-                           f"cell again.")
+            return Verdict(
+                "not attempted",
+                f"… {self.name}: not attempted yet. Replace the line "
+                f"raise NotImplementedError(...) with your solution, then run this "
+                f"cell again.",
+            )
         for case_, outcome in zip(cases, outcomes):
             call = f"{self.name}({case_})"
             if outcome.kind == "not implemented":
-                return Verdict("failed", f"{head}\nFor {call} your function raised "
-                               f"NotImplementedError, though it answers other cases: the "
-                               f"solution is incomplete.")
+                return Verdict(
+                    "failed",
+                    f"{head}\nFor {call} your function raised "
+                    f"NotImplementedError, though it answers other cases: the "
+                    f"solution is incomplete.",
+                )
             if outcome.kind == "too slow":
-                return Verdict("failed", f"{head}\nFor {call} your function was still running "
-                               f"after {timeout:g} s and was stopped. Look for a loop that never "
-                               f"ends, or a very small time step.")
+                return Verdict(
+                    "failed",
+                    f"{head}\nFor {call} your function was still running "
+                    f"after {timeout:g} s and was stopped. Look for a loop that never "
+                    f"ends, or a very small time step.",
+                )
             if outcome.kind == "raised":
                 where = _where(outcome)
-                return Verdict("error", f"{head}\nFor {call} your function raised {outcome.error}"
-                               + (f"\n  at {where}" if where else ""))
+                return Verdict(
+                    "error",
+                    f"{head}\nFor {call} your function raised {outcome.error}"
+                    + (f"\n  at {where}" if where else ""),
+                )
             got, expected = outcome.value, case_.call(self.reference)
             problem = self._shape_problem(got, expected)
             if problem:
                 return Verdict("failed", f"{head}\nFor {call} {problem}.")
             if not self._finite(got):
                 mistake = self.explaining_mistake(cases, outcomes)
-                return Verdict("failed", f"{head}\nFor {call} your function returned {_fmt(got)}, "
-                               f"which is not finite (NaN or infinity); expected {_fmt(expected)}."
-                               + (f"\nHint: {mistake.message(case_)}" if mistake else ""))
+                return Verdict(
+                    "failed",
+                    f"{head}\nFor {call} your function returned {_fmt(got)}, "
+                    f"which is not finite (NaN or infinity); expected {_fmt(expected)}."
+                    + (f"\nHint: {mistake.message(case_)}" if mistake else ""),
+                )
             if not self._matches(got, expected):
                 mistake = self.explaining_mistake(cases, outcomes)
                 hint = mistake.message(case_) if mistake else None
                 if hint is None and self._close(got, expected):
                     hint = self._close_hint()
-                lines = [head, f"For {call}",
-                         f"  expected {_fmt(expected)}",
-                         f"  but got  {_fmt(got)}"
-                         + ("" if self.kind == "str" else f"   (compared {self.tolerance()})")
-                         + ("" if self.kind == "str" else self._difference(got, expected))]
+                lines = [
+                    head,
+                    f"For {call}",
+                    f"  expected {_fmt(expected)}",
+                    f"  but got  {_fmt(got)}"
+                    + ("" if self.kind == "str" else f"   (compared {self.tolerance()})")
+                    + ("" if self.kind == "str" else self._difference(got, expected)),
+                ]
                 if hint:
                     lines.append(f"Hint: {hint}")
                 return Verdict("failed", "\n".join(lines))
-        return Verdict("passed", f"✔ {self.name}: all {len(cases)} cases passed "
-                                 f"({self.tolerance()}).")
+        return Verdict(
+            "passed", f"✔ {self.name}: all {len(cases)} cases passed ({self.tolerance()})."
+        )
 
 
 def _where(outcome: Outcome) -> str:
@@ -619,8 +678,10 @@ def warnings_line(caught: list[warnings.WarningMessage]) -> str:
     for kind, n in counts.items():
         shown = texts.get(kind, [])
         more = f" (and {len(shown) - 2} more)" if len(shown) > 2 else ""
-        parts.append(f"{n} {kind}{'s' if n > 1 else ''}"
-                     + (f": {' / '.join(shown[:2])}{more}" if shown else ""))
+        parts.append(
+            f"{n} {kind}{'s' if n > 1 else ''}"
+            + (f": {' / '.join(shown[:2])}{more}" if shown else "")
+        )
     where = _located(caught[0])
     return "; ".join(parts) + (f", first at {where}" if where else "")
 

@@ -48,12 +48,14 @@ def register(item):
     """
     family = getattr(item, "family", None)
     if family not in FAMILIES:
-        raise ValueError(f"item must be an exercise or a question (family in {FAMILIES}), "
-                         f"got family {family!r}")
+        raise ValueError(
+            f"item must be an exercise or a question (family in {FAMILIES}), got family {family!r}"
+        )
     name = item.name
     if name in ITEMS:
-        raise ValueError(f"two items named {name}: an exercise's or question's name may be "
-                         f"registered once")
+        raise ValueError(
+            f"two items named {name}: an exercise's or question's name may be registered once"
+        )
     ITEMS[name] = item
     (CATALOGUE if family == "exercise" else QUESTIONS)[name] = item
     return item
