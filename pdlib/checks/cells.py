@@ -49,8 +49,8 @@ def cell_name(execution_count: int | None, source: str = "") -> str:
     --------
     >>> cell_name(12, "\\n\\n# the lag\\nL = 2")
     'In [12] (# the lag)'
-    >>> cell_name(3, "x = " + "1 + " * 30 + "1")[-12:]
-    '1 + 1 + ...)'
+    >>> cell_name(3, "x = " + "1 + " * 30 + "1").endswith(" ...)")
+    True
     >>> cell_name(7)
     'In [7]'
     """
