@@ -21,19 +21,26 @@ Examples
 
 from __future__ import annotations
 
-import linecache
 import math
 import re
 import warnings
 import zlib
 from dataclasses import dataclass, field
-from typing import Any, Callable, ClassVar, NamedTuple
+from typing import Callable, ClassVar, NamedTuple
 
 import numpy as np
 
 from .cells import cell_name, cell_source
-from .running import Outcome, _execution_count, _is_library, run_cases
-from .transfer import Refused
+from .running import Outcome, run_cases
+from .shown import PREVIEW_ITEMS
+from .shown import array_problem as _array_problem
+from .shown import fmt as _fmt
+from .shown import num as _num
+from .shown import number_problem as _number_problem
+from .shown import pair_problem as _pair_problem
+from .shown import refused as _refused
+from .shown import what as _what
+from .warned import warnings_line
 
 #: Seconds a single case may run before it is stopped, unless a check is given ``timeout``.
 CASE_TIMEOUT = 3.0
@@ -52,15 +59,8 @@ RETURN_RULES = (
     "(a 0-d array counts too)."
 )
 
-#: Sequences longer than this are shown in messages by their first and last few items.
-PREVIEW_ITEMS = 6
-
 #: Relative distance within which a wrong number counts as close (a solver stopped early).
 CLOSE_RTOL = 1e-4
-
-_PREVIEW_ENDS = 3
-_MAX_CHARS = 240
-
 
 class CheckFailed(AssertionError):
     """A check found a wrong answer. In a notebook it shows as its message alone."""
@@ -71,171 +71,6 @@ class CheckFailed(AssertionError):
 
     def _render_traceback_(self):  # IPython shows this instead of a traceback
         return [str(self)]
-
-
-def _clip(text: str) -> str:
-    return text if len(text) <= _MAX_CHARS else text[: _MAX_CHARS - 3] + "..."
-
-
-def _items(values: list, open_: str, close: str) -> str:
-    """``values`` formatted between brackets, the middle left out when there are many."""
-    if len(values) > PREVIEW_ITEMS:
-        shown = (
-            [_fmt(v) for v in values[:_PREVIEW_ENDS]]
-            + ["..."]
-            + [_fmt(v) for v in values[-_PREVIEW_ENDS:]]
-        )
-    else:
-        shown = [_fmt(v) for v in values]
-    return open_ + ", ".join(shown) + ("," if close == ")" and len(values) == 1 else "") + close
-
-
-def _fmt(value: Any) -> str:
-    """A short readable form of ``value`` for a message: long sequences show only their ends.
-
-    Examples
-    --------
-    >>> _fmt(list(range(11)))
-    'list(len=11) [0, 1, 2, ..., 8, 9, 10]'
-    >>> _fmt((np.float64(0.5), 2))
-    '(0.5, 2)'
-    >>> _fmt(np.zeros((2, 4)))
-    'array(shape=(2, 4)) [0.0, 0.0, 0.0, ..., 0.0, 0.0, 0.0]'
-    """
-    if isinstance(value, np.ndarray):
-        if value.ndim == 0:
-            return f"array(shape=()) {_fmt(value[()])}"
-        if value.ndim == 1 or value.size > PREVIEW_ITEMS:
-            return _clip(f"array(shape={value.shape}) {_items(value.ravel().tolist(), '[', ']')}")
-        return _clip(f"array(shape={value.shape}) {_nested(value.tolist())}")
-    if isinstance(value, (bool, np.bool_)):
-        return repr(bool(value))
-    if isinstance(value, (float, np.floating)):
-        return repr(float(value))
-    if isinstance(value, (complex, np.complexfloating)):
-        return repr(complex(value))
-    if isinstance(value, (list, tuple)):
-        open_, close = ("[", "]") if isinstance(value, list) else ("(", ")")
-        label = f"{type(value).__name__}(len={len(value)}) " if len(value) > PREVIEW_ITEMS else ""
-        return _clip(label + _items(list(value), open_, close))
-    return _clip(repr(value))
-
-
-def _what(value) -> str:
-    """``value`` with its type named, unless the short form already names it."""
-    text = _fmt(value)
-    name = type(value).__name__
-    return (
-        text if isinstance(value, np.ndarray) or text.startswith(name + "(") else f"{name} {text}"
-    )
-
-
-def _nested(values) -> str:
-    """A small nested list (a 2-d array of at most :data:`PREVIEW_ITEMS` numbers)."""
-    if isinstance(values, list):
-        return "[" + ", ".join(_nested(v) for v in values) + "]"
-    return _fmt(values)
-
-
-def _num(x: float) -> str:
-    """A tolerance as people write it: ``1e-9``, ``2.5e-5``, ``0.01``, ``0``."""
-    if x != 0 and abs(x) < 1e-3:
-        mantissa, exponent = f"{x:e}".split("e")
-        return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
-    return f"{x:g}"
-
-
-def _complex_problem(got, lambert_w: bool) -> str:
-    """Why a complex answer is refused where a real number is expected, and what to do."""
-    parts = np.asarray(got)
-    real = np.all(parts.imag == 0)
-    text = (
-        f"expected real numbers, got the complex values {_fmt(got)}"
-        if parts.ndim
-        else f"expected a real number (float), got the complex value {_fmt(got)}"
-    )
-    if lambert_w:
-        text += (
-            ": scipy.special.lambertw returns a complex number (complex dtype) even where "
-            "W_k of a real argument is real (W_0 for z >= -1/e, W_{-1} for -1/e <= z < 0)"
-        )
-        if real:
-            return text + "; take its real part, lambertw(z, k).real"
-        return text + (
-            "; a non-zero imaginary part means the argument is outside that real range "
-            "(below -1/e, or positive for W_{-1}): check the argument and the branch"
-        )
-    if real:
-        return text + ", whose imaginary part is 0: return its real part, value.real"
-    return text + (
-        "; a real answer has no imaginary part: look for the square root or logarithm "
-        "of a negative number"
-    )
-
-
-def _number_problem(got, lambert_w: bool = False) -> str | None:
-    """Describe why ``got`` is not a single real number, or return None."""
-    if isinstance(got, np.ndarray) and got.ndim == 0:
-        got = got[()]
-    if isinstance(got, (complex, np.complexfloating)):
-        return _complex_problem(got, lambert_w)
-    if isinstance(got, (bool, np.bool_)) or not isinstance(
-        got, (int, float, np.integer, np.floating)
-    ):
-        return f"expected a single number (a Python or numpy scalar), got {_what(got)}"
-    return None
-
-
-def _array_problem(got, shape: tuple, lambert_w: bool = False) -> str | None:
-    """Describe why ``got`` is not an array_like of numbers of ``shape``, or return None."""
-    what = _what(got)
-    if got is None or isinstance(got, (str, bytes)):
-        return f"expected an array of numbers of shape {shape}, got {what}"
-    try:
-        arr = np.asarray(got)
-    except (ValueError, TypeError) as exc:
-        return (
-            f"expected an array of numbers of shape {shape}, got {what}, which numpy.asarray "
-            f"cannot turn into an array ({str(exc).split('.')[0]}): give every row the same "
-            f"length and fill it with numbers"
-        )
-    if arr.dtype.kind == "c":
-        return "in the returned array, " + _complex_problem(arr, lambert_w)
-    if arr.dtype.kind not in "iuf":
-        return (
-            f"expected an array of numbers of shape {shape}, got {what}, which numpy.asarray "
-            f"turns into an array of dtype {arr.dtype}, not of numbers"
-        )
-    if arr.shape != shape:
-        return f"expected an array of shape {shape} (one value per time), got shape {arr.shape}"
-    return None
-
-
-def _pair_problem(got, lambert_w: bool = False) -> str | None:
-    """Describe why ``got`` is not a sequence of two real numbers, or return None."""
-    if isinstance(got, np.ndarray):
-        ok = got.ndim == 1 and len(got) == 2
-    else:
-        ok = isinstance(got, (tuple, list)) and len(got) == 2
-    if not ok:
-        return (
-            f"expected a tuple of two numbers (or any sequence of two: a list, a numpy array "
-            f"of two), got {_what(got)}"
-        )
-    for part in got:
-        problem = _number_problem(part, lambert_w)
-        if problem:
-            return "in the returned pair, " + problem
-    return None
-
-
-def _refused(value) -> str:
-    """The type name of a refused value in ``value`` (top level or one level down), or ''."""
-    if isinstance(value, Refused):
-        return value.type_name
-    if isinstance(value, (tuple, list)):
-        return next((v.type_name for v in value if isinstance(v, Refused)), "")
-    return ""
 
 
 @dataclass(frozen=True)
@@ -646,56 +481,6 @@ def _where(outcome: Outcome) -> str:
         return ""
     cell = f"{cell_name(outcome.cell, cell_source(outcome.cell))}, " if outcome.cell else ""
     return f"{cell}line {outcome.line}: {outcome.code.strip()}"
-
-
-def warnings_line(caught: list[warnings.WarningMessage]) -> str:
-    """The warnings raised during a check as one line, or ``''`` when there were none.
-
-    Grouped by category, with their distinct messages and where the first one was raised
-    (the cell as the student sees it, when the line is in a notebook cell).
-
-    Examples
-    --------
-    >>> import warnings
-    >>> with warnings.catch_warnings(record=True) as caught:
-    ...     warnings.simplefilter("always")
-    ...     for _ in range(3):
-    ...         _ = np.exp(np.array([1000.0]))
-    >>> warnings_line(caught).split(", first at")[0]
-    '3 RuntimeWarnings: overflow encountered in exp'
-    """
-    if not caught:
-        return ""
-    counts: dict[str, int] = {}
-    texts: dict[str, list[str]] = {}
-    for w in caught:
-        kind = w.category.__name__
-        counts[kind] = counts.get(kind, 0) + 1
-        text = str(w.message).splitlines()[0][:80] if str(w.message) else ""
-        if text and text not in texts.setdefault(kind, []):
-            texts[kind].append(text)
-    parts = []
-    for kind, n in counts.items():
-        shown = texts.get(kind, [])
-        more = f" (and {len(shown) - 2} more)" if len(shown) > 2 else ""
-        parts.append(
-            f"{n} {kind}{'s' if n > 1 else ''}"
-            + (f": {' / '.join(shown[:2])}{more}" if shown else "")
-        )
-    where = _located(caught[0])
-    return "; ".join(parts) + (f", first at {where}" if where else "")
-
-
-def _located(w: warnings.WarningMessage) -> str:
-    """Where a warning was raised, ``'In [4] (...), line 5'``, or '' inside a library."""
-    filename, lineno = str(w.filename), int(w.lineno or 0)
-    if not lineno or _is_library(filename):
-        return ""
-    code = linecache.getline(filename, lineno)
-    count = _execution_count(filename, lineno, code)
-    if count:
-        return f"{cell_name(count, cell_source(count))}, line {lineno}: {code.strip()}"
-    return f"{filename}, line {lineno}: {code.strip()}"
 
 
 class Verdict(NamedTuple):
