@@ -37,10 +37,9 @@ def _regime_within(rtol):
     """A regime rule that counts b as critical within relative ``rtol`` of 2 sqrt(k m)."""
 
     def regime(m, k, b):
-        bc = 2 * math.sqrt(k * m)
-        if abs(b - bc) <= rtol * bc:
+        if model.is_critical(m, k, b, rtol):
             return "critical"
-        return "overdamped" if b > bc else "underdamped"
+        return "overdamped" if b > 2 * math.sqrt(k * m) else "underdamped"
 
     return regime
 
