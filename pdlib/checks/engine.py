@@ -289,23 +289,6 @@ class Exercise:
             f"closed form."
         )
 
-    def telling_cases(self, mistake: Mistake, cases: list[Case]) -> list[int]:
-        """Indices of the cases on which ``mistake`` and the reference differ.
-
-        A mistake that raises, or gives an answer of another form, differs there too.
-        """
-        out = []
-        for i, c in enumerate(cases):
-            expected = _quiet(c.call, self.reference)
-            try:
-                wrong = _quiet(c.call, mistake.func)
-            except Exception:
-                out.append(i)
-                continue
-            if not self.same_answer(wrong, expected):
-                out.append(i)
-        return out
-
     def explaining_mistake(self, cases: list[Case], outcomes: list[Outcome]) -> Mistake | None:
         """The catalogued mistake that explains the student's answers, or None.
 
@@ -315,10 +298,10 @@ class Exercise:
         where they coincide by chance (m = k = 1, x0 = 0, k = b) is never enough.
         """
         best, best_agreed = None, -1
+        references = [_quiet(c.call, self.reference) for c in cases]
         for mistake in self.mistakes:
             telling = agreed = 0
-            for c, outcome in zip(cases, outcomes):
-                expected = _quiet(c.call, self.reference)
+            for c, outcome, expected in zip(cases, outcomes, references):
                 try:
                     wrong = _quiet(c.call, mistake.func)
                 except Exception:
