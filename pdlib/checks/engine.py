@@ -1,10 +1,12 @@
 """The checking engine: run a student's function on an exercise's cases and report.
 
-:class:`Exercise` calls the function on each :class:`Case` under a time limit of
-:data:`CASE_TIMEOUT` seconds, compares the answers with the reference at the exercise's
-tolerance, names a known :class:`Mistake` when one explains the answer, prints or raises
-:class:`CheckFailed`, and records every outcome as one JSON line in the file named by
-:data:`RESULTS_ENV`, if that environment variable is set.
+:class:`Exercise` calls the function on each :class:`Case` (made with :func:`case`) under a
+time limit per case (``timeout``, :data:`CASE_TIMEOUT` seconds by default), compares the
+answers with the reference at the exercise's tolerance, names a known :class:`Mistake` only
+when it explains the answers (:meth:`Exercise.explaining_mistake`), and prints or raises
+:class:`CheckFailed`. Warnings the student's code raises during a check are summed up in one
+line (:func:`warnings_line`); a notebook cell is named as the student sees it
+(:func:`pdlib.checks.cells.cell_name`).
 
 Answers are accepted in the forms :data:`RETURN_RULES` states. Values in messages are
 abbreviated: a sequence of more than :data:`PREVIEW_ITEMS` numbers shows only its ends.
@@ -19,24 +21,35 @@ Examples
 
 from __future__ import annotations
 
-import json
-import os
+import math
+import re
+import warnings
 import zlib
 from dataclasses import dataclass, field
-from typing import Any, Callable, NamedTuple
+from typing import Callable, ClassVar, NamedTuple
 
 import numpy as np
 
+from .cells import cell_name, cell_source
 from .running import Outcome, run_cases
-from .transfer import Refused
+from .shown import PREVIEW_ITEMS
+from .shown import array_problem as _array_problem
+from .shown import fmt as _fmt
+from .shown import num as _num
+from .shown import number_problem as _number_problem
+from .shown import pair_problem as _pair_problem
+from .shown import refused as _refused
+from .shown import what as _what
+from .warned import warnings_line
 
-#: Seconds a single case may run before it is stopped and reported as too slow.
+#: Seconds a single case may run before it is stopped, unless a check is given ``timeout``.
 CASE_TIMEOUT = 3.0
 
-#: Environment variable naming the file where outcomes are recorded (JSON lines).
-RESULTS_ENV = "PDLIB_CHECK_RESULTS"
+#: Verdicts: ``review`` is the grader's (scored as judged, listed for the instructor).
+STATUSES = ("passed", "failed", "not attempted", "error", "flagged", "review")
 
-STATUSES = ("passed", "failed", "not attempted", "error", "flagged")
+#: Fewest cases on which a mistake must differ from the reference before a hint names it.
+MIN_TELLING_CASES = 2
 
 #: The forms an answer may take, as every exercise's docstring states them (and the checks accept).
 RETURN_RULES = (
@@ -46,15 +59,8 @@ RETURN_RULES = (
     "(a 0-d array counts too)."
 )
 
-#: Sequences longer than this are shown in messages by their first and last few items.
-PREVIEW_ITEMS = 6
-
 #: Relative distance within which a wrong number counts as close (a solver stopped early).
 CLOSE_RTOL = 1e-4
-
-_PREVIEW_ENDS = 3
-_MAX_CHARS = 240
-
 
 class CheckFailed(AssertionError):
     """A check found a wrong answer. In a notebook it shows as its message alone."""
@@ -65,155 +71,6 @@ class CheckFailed(AssertionError):
 
     def _render_traceback_(self):  # IPython shows this instead of a traceback
         return [str(self)]
-
-
-def _record(exercise: str, status: str, message: str) -> None:
-    path = os.environ.get(RESULTS_ENV)
-    if path:
-        with open(path, "a", encoding="utf-8") as fh:
-            fh.write(json.dumps({"exercise": exercise, "status": status, "message": message}) + "\n")
-
-
-def _clip(text: str) -> str:
-    return text if len(text) <= _MAX_CHARS else text[: _MAX_CHARS - 3] + "..."
-
-
-def _items(values: list, open_: str, close: str) -> str:
-    """``values`` formatted between brackets, the middle left out when there are many."""
-    if len(values) > PREVIEW_ITEMS:
-        shown = [_fmt(v) for v in values[:_PREVIEW_ENDS]] + ["..."] + [_fmt(v) for v in values[-_PREVIEW_ENDS:]]
-    else:
-        shown = [_fmt(v) for v in values]
-    return open_ + ", ".join(shown) + ("," if close == ")" and len(values) == 1 else "") + close
-
-
-def _fmt(value: Any) -> str:
-    """A short readable form of ``value`` for a message: long sequences show only their ends.
-
-    Examples
-    --------
-    >>> _fmt(list(range(11)))
-    'list(len=11) [0, 1, 2, ..., 8, 9, 10]'
-    >>> _fmt((np.float64(0.5), 2))
-    '(0.5, 2)'
-    >>> _fmt(np.zeros((2, 4)))
-    'array(shape=(2, 4)) [0.0, 0.0, 0.0, ..., 0.0, 0.0, 0.0]'
-    """
-    if isinstance(value, np.ndarray):
-        if value.ndim == 0:
-            return f"array(shape=()) {_fmt(value[()])}"
-        if value.ndim == 1 or value.size > PREVIEW_ITEMS:
-            return _clip(f"array(shape={value.shape}) {_items(value.ravel().tolist(), '[', ']')}")
-        return _clip(f"array(shape={value.shape}) {_nested(value.tolist())}")
-    if isinstance(value, (bool, np.bool_)):
-        return repr(bool(value))
-    if isinstance(value, (float, np.floating)):
-        return repr(float(value))
-    if isinstance(value, (complex, np.complexfloating)):
-        return repr(complex(value))
-    if isinstance(value, (list, tuple)):
-        open_, close = ("[", "]") if isinstance(value, list) else ("(", ")")
-        label = f"{type(value).__name__}(len={len(value)}) " if len(value) > PREVIEW_ITEMS else ""
-        return _clip(label + _items(list(value), open_, close))
-    return _clip(repr(value))
-
-
-def _what(value) -> str:
-    """``value`` with its type named, unless the short form already names it."""
-    text = _fmt(value)
-    name = type(value).__name__
-    return text if isinstance(value, np.ndarray) or text.startswith(name + "(") else f"{name} {text}"
-
-
-def _nested(values) -> str:
-    """A small nested list (a 2-d array of at most :data:`PREVIEW_ITEMS` numbers)."""
-    if isinstance(values, list):
-        return "[" + ", ".join(_nested(v) for v in values) + "]"
-    return _fmt(values)
-
-
-def _num(x: float) -> str:
-    """A tolerance as people write it: ``1e-9``, ``2.5e-5``, ``0.01``, ``0``."""
-    if x != 0 and abs(x) < 1e-3:
-        mantissa, exponent = f"{x:e}".split("e")
-        return f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}"
-    return f"{x:g}"
-
-
-def _complex_problem(got, lambert_w: bool) -> str:
-    """Why a complex answer is refused where a real number is expected, and what to do."""
-    parts = np.asarray(got)
-    real = np.all(parts.imag == 0)
-    text = (f"expected real numbers, got the complex values {_fmt(got)}" if parts.ndim else
-            f"expected a real number (float), got the complex value {_fmt(got)}")
-    if lambert_w:
-        text += (": scipy.special.lambertw returns a complex number (complex dtype) even where "
-                 "W_k of a real argument is real (W_0 for z >= -1/e, W_{-1} for -1/e <= z < 0)")
-        if real:
-            return text + "; take its real part, lambertw(z, k).real"
-        return text + ("; a non-zero imaginary part means the argument is outside that real range "
-                       "(below -1/e, or positive for W_{-1}): check the argument and the branch")
-    if real:
-        return text + ", whose imaginary part is 0: return its real part, value.real"
-    return text + ("; a real answer has no imaginary part: look for the square root or logarithm "
-                   "of a negative number")
-
-
-def _number_problem(got, lambert_w: bool = False) -> str | None:
-    """Describe why ``got`` is not a single real number, or return None."""
-    if isinstance(got, np.ndarray) and got.ndim == 0:
-        got = got[()]
-    if isinstance(got, (complex, np.complexfloating)):
-        return _complex_problem(got, lambert_w)
-    if isinstance(got, (bool, np.bool_)) or not isinstance(got, (int, float, np.integer, np.floating)):
-        return f"expected a single number (a Python or numpy scalar), got {_what(got)}"
-    return None
-
-
-def _array_problem(got, shape: tuple, lambert_w: bool = False) -> str | None:
-    """Describe why ``got`` is not an array_like of numbers of ``shape``, or return None."""
-    what = _what(got)
-    if got is None or isinstance(got, (str, bytes)):
-        return f"expected an array of numbers of shape {shape}, got {what}"
-    try:
-        arr = np.asarray(got)
-    except (ValueError, TypeError) as exc:
-        return (f"expected an array of numbers of shape {shape}, got {what}, which numpy.asarray "
-                f"cannot turn into an array ({str(exc).split('.')[0]}): give every row the same "
-                f"length and fill it with numbers")
-    if arr.dtype.kind == "c":
-        return "in the returned array, " + _complex_problem(arr, lambert_w)
-    if arr.dtype.kind not in "iuf":
-        return (f"expected an array of numbers of shape {shape}, got {what}, which numpy.asarray "
-                f"turns into an array of dtype {arr.dtype}, not of numbers")
-    if arr.shape != shape:
-        return f"expected an array of shape {shape} (one value per time), got shape {arr.shape}"
-    return None
-
-
-def _pair_problem(got, lambert_w: bool = False) -> str | None:
-    """Describe why ``got`` is not a sequence of two real numbers, or return None."""
-    if isinstance(got, np.ndarray):
-        ok = got.ndim == 1 and len(got) == 2
-    else:
-        ok = isinstance(got, (tuple, list)) and len(got) == 2
-    if not ok:
-        return (f"expected a tuple of two numbers (or any sequence of two: a list, a numpy array "
-                f"of two), got {_what(got)}")
-    for part in got:
-        problem = _number_problem(part, lambert_w)
-        if problem:
-            return "in the returned pair, " + problem
-    return None
-
-
-def _refused(value) -> str:
-    """The type name of a refused value in ``value`` (top level or one level down), or ''."""
-    if isinstance(value, Refused):
-        return value.type_name
-    if isinstance(value, (tuple, list)):
-        return next((v.type_name for v in value if isinstance(v, Refused)), "")
-    return ""
 
 
 @dataclass(frozen=True)
@@ -234,18 +91,69 @@ class Case:
         return ", ".join(f"{k}={_fmt(v)}" for k, v in self.kwargs.items())
 
 
+def case(**kwargs) -> Case:
+    """One case of an exercise, its arguments by name in the exercise's order.
+
+    Examples
+    --------
+    >>> str(case(m=2.0, k=8.0))
+    'm=2.0, k=8.0'
+    """
+    return Case(kwargs)
+
+
 @dataclass(frozen=True)
 class Mistake:
-    """A known wrong answer, written as a function, and the hint it deserves."""
+    """A known wrong answer, written as a function, and the hint it deserves.
+
+    ``detail``, if given, is called with the failing :class:`Case` and its text follows the
+    hint (for example the regime of the failing case, where a formula is used outside it).
+    """
 
     name: str
     func: Callable
     hint: str
+    detail: Callable[[Case], str] | None = None
+    #: For a mistake that is a small shift rather than a formula (a scan stopped one step short):
+    #: the relative interval ``(low, high)`` of ``(answer - expected) / |expected|`` it stands
+    #: for. ``func`` is then one answer inside it, which the cases must tell from the reference.
+    band: tuple[float, float] | None = None
+
+    def agrees(self, exercise: "Exercise", got, wrong, expected) -> bool:
+        """Whether the student's ``got`` is this mistake's answer ``wrong`` on one case."""
+        if self.band is None:
+            return exercise.same_answer(got, wrong)
+        if exercise._shape_problem(got, expected) or not exercise._finite(got):
+            return False
+        g, e = exercise._values(got), exercise._values(expected)
+        if not np.all(np.isfinite(e)) or np.any(e == 0):
+            return False
+        rel = (g - e) / np.abs(e)
+        return bool(np.all((self.band[0] <= rel) & (rel <= self.band[1])))
+
+    def message(self, failing: Case) -> str:
+        """The hint, with the failing case's detail when the mistake has one."""
+        return self.hint + (f" {self.detail(failing)}" if self.detail else "")
+
+
+def _quiet(func, *args):
+    """``func(*args)`` with numpy's floating-point warnings silenced (a mistake's own NaN)."""
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return func(*args)
 
 
 @dataclass
 class Exercise:
-    """One exercise: its signature, reference, cases, comparison and known mistakes."""
+    """One exercise: its signature, reference, cases, comparison and known mistakes.
+
+    The attributes below the first six are keywords. ``allow_infinity`` accepts ``math.inf``
+    as an answer, which matches ``math.inf`` and nothing else (NaN and ``-inf`` stay not
+    finite); ``answer`` says in the exercise's words what is returned (``"the gains (k, b)"``),
+    for the messages on a wrong type. ``rtol = atol = 0`` compares exactly (an index).
+    """
+
+    family: ClassVar[str] = "exercise"
 
     name: str
     params: tuple[str, ...]
@@ -263,6 +171,10 @@ class Exercise:
     forbidden: tuple[str, ...] = ()
     #: Whether a solution may use the Lambert W function (a complex answer then names ``.real``).
     lambert_w: bool = False
+    #: Whether ``math.inf`` is an answer (it matches ``math.inf`` only).
+    allow_infinity: bool = False
+    #: What the function returns, in the exercise's words, for messages on a wrong type.
+    answer: str = ""
 
     def cases(self, seed: int | None = None) -> list[Case]:
         """The cases: fixed ones plus random ones from ``seed``.
@@ -271,8 +183,13 @@ class Exercise:
         the grader passes a fresh seed for every grading run.
         """
         key = sum(map(ord, self.name))
-        rng = np.random.default_rng(key if seed is None else [int(seed), zlib.crc32(self.name.encode())])
+        rng = np.random.default_rng(
+            key if seed is None else [int(seed), zlib.crc32(self.name.encode())]
+        )
         return self.make_cases(rng)
+
+    def _expected_words(self) -> str:
+        return f"{self.answer}: " if self.answer else ""
 
     def _shape_problem(self, got, expected) -> str | None:
         """Describe a wrong type or shape, or return None when the form is right.
@@ -280,27 +197,51 @@ class Exercise:
         The forms accepted are those of :data:`RETURN_RULES`.
         """
         refused = _refused(got)
+        if refused in ("dict", "set", "frozenset") and self.kind in ("pair", "float"):
+            shape = "two numbers, in that order" if self.kind == "pair" else "a single number"
+            asked = self.answer or ("a tuple of two numbers" if self.kind == "pair" else "a number")
+            named = re.search(r"\(([^()]*,[^()]*)\)", asked) if self.kind == "pair" else None
+            fix = f"return {named[1]}" if named else "return the values themselves"
+            return (
+                f"your function returned a {refused}, but the exercise asks for {asked} "
+                f"({shape}): {fix}, a tuple, not a {refused} of them"
+            )
         if refused:
-            return (f"your function returned an instance of {refused}, which is not plain data: "
-                    f"return Python or numpy numbers, strings, tuples, lists or numpy arrays")
+            return (
+                f"your function returned an instance of {refused}, which is not plain data: "
+                f"return Python or numpy numbers, strings, tuples, lists or numpy arrays"
+            )
         if self.kind == "str":
             if not isinstance(got, str):
-                return f"expected a string (one of {', '.join(map(repr, self.choices))}), got {_what(got)}"
+                return (
+                    f"expected {self._expected_words()}a string (one of "
+                    f"{', '.join(map(repr, self.choices))}), got {_what(got)}"
+                )
             if got not in self.choices:
                 return f"expected one of {', '.join(map(repr, self.choices))}, got {got!r}"
             return None
         if self.kind == "float":
-            return _number_problem(got, self.lambert_w)
-        if self.kind == "pair":
-            return _pair_problem(got, self.lambert_w)
-        if self.kind == "array":
-            return _array_problem(got, np.shape(expected), self.lambert_w)
-        raise AssertionError(self.kind)
+            problem = _number_problem(got, self.lambert_w)
+        elif self.kind == "pair":
+            problem = _pair_problem(got, self.lambert_w)
+        elif self.kind == "array":
+            problem = _array_problem(got, np.shape(expected), self.lambert_w)
+        else:
+            raise AssertionError(self.kind)
+        if problem and problem.startswith("expected ") and self.answer:
+            problem = f"expected {self.answer}, that is " + problem[len("expected ") :]
+        return problem
 
     def _values(self, answer) -> np.ndarray:
         if self.kind == "pair":
-            return np.array([float(answer[0]), float(answer[1])])
-        return np.asarray(answer, dtype=float)
+            values = np.array([float(answer[0]), float(answer[1])])
+        else:
+            values = np.asarray(answer, dtype=float)
+        if not self.allow_infinity:
+            return values
+        # (finite part, whether +inf): +inf matches +inf only; NaN and -inf stay not finite
+        never = values == math.inf
+        return np.stack([np.where(never, 0.0, values), never.astype(float)])
 
     def _within(self, got, expected, rtol: float) -> bool:
         g, e = self._values(got), self._values(expected)
@@ -311,6 +252,27 @@ class Exercise:
             return got == expected
         return self._within(got, expected, self.rtol)
 
+    def _finite(self, answer) -> bool:
+        return self.kind == "str" or bool(np.all(np.isfinite(self._values(answer))))
+
+    def same_answer(self, a, b) -> bool:
+        """Whether two answers agree at this exercise's tolerance (NaN agrees with NaN).
+
+        Answers of a wrong form agree with nothing.
+        """
+        if self._shape_problem(a, b) or self._shape_problem(b, a):
+            return False
+        if self.kind == "str":
+            return a == b
+        va, vb = self._values(a), self._values(b)
+        if va.shape != vb.shape:
+            return False
+        nan_a, nan_b = np.isnan(va), np.isnan(vb)
+        if np.any(nan_a != nan_b):
+            return False
+        ok = np.abs(va - vb) <= self.atol + self.rtol * np.abs(vb)
+        return bool(np.all(ok | nan_a))
+
     def _close(self, got, expected) -> bool:
         """Whether a wrong number is within :data:`CLOSE_RTOL`, far tighter than a real mistake."""
         if self.kind == "str" or self.rtol >= CLOSE_RTOL or self.rtol == self.atol == 0:
@@ -318,37 +280,53 @@ class Exercise:
         return self._within(got, expected, CLOSE_RTOL)
 
     def _close_hint(self) -> str:
-        return (f"your answer is close to the expected one (within relative {_num(CLOSE_RTOL)}) but "
-                f"not within this check's tolerance (relative {_num(self.rtol)}, absolute "
-                f"{_num(self.atol)}). That is typical of a root finder stopped too early (brentq, "
-                f"newton or fsolve with their default tolerances: pass e.g. xtol=1e-14, rtol=1e-14) "
-                f"or of a time step too coarse: tighten the tolerance or the step, or use the "
-                f"closed form.")
+        return (
+            f"your answer is close to the expected one (within relative {_num(CLOSE_RTOL)}) but "
+            f"not within this check's tolerance (relative {_num(self.rtol)}, absolute "
+            f"{_num(self.atol)}). That is typical of a root finder stopped too early (brentq, "
+            f"newton or fsolve with their default tolerances: pass e.g. xtol=1e-14, rtol=1e-14) "
+            f"or of a time step too coarse: tighten the tolerance or the step, or use the "
+            f"closed form."
+        )
 
-    def _hint(self, case: Case, got, answers) -> str | None:
-        """The hint of the known mistake that explains the student's answers best.
+    def explaining_mistake(self, cases: list[Case], outcomes: list[Outcome]) -> Mistake | None:
+        """The catalogued mistake that explains the student's answers, or None.
 
-        A mistake must reproduce the wrong answer on the failing case; among those, the one that
-        also reproduces the student's answers on the most other cases wins (two mistakes can
-        agree on one case and differ on the next). ``answers`` pairs each case with the value
-        the student's function returned on it.
+        A mistake explains them only when the student's answer equals the mistake's on *every*
+        case where the mistake and the reference differ (a mistake that raises is matched by a
+        function that raises), with at least :data:`MIN_TELLING_CASES` such cases. One case
+        where they coincide by chance (m = k = 1, x0 = 0, k = b) is never enough.
         """
-        candidates = [mk for mk in self.mistakes if self._same(case, mk.func, got)]
-        if len(candidates) <= 1:
-            return candidates[0].hint if candidates else None
-        return max(candidates, key=lambda mk: sum(self._same(c, mk.func, a) for c, a in answers)).hint
-
-    def _same(self, case: Case, func, got) -> bool:
-        """Whether ``func`` gives the answer ``got`` on ``case``."""
-        try:
-            wrong = case.call(func)
-        except Exception:
-            return False
-        return self._shape_problem(wrong, got) is None and self._shape_problem(got, wrong) is None \
-            and self._matches(got, wrong)
+        best, best_agreed = None, -1
+        references = [_quiet(c.call, self.reference) for c in cases]
+        for mistake in self.mistakes:
+            telling = agreed = 0
+            for c, outcome, expected in zip(cases, outcomes, references):
+                try:
+                    wrong = _quiet(c.call, mistake.func)
+                except Exception:
+                    telling += 1
+                    if outcome.kind != "raised":
+                        break
+                    continue
+                same = outcome.kind == "value" and mistake.agrees(
+                    self, outcome.value, wrong, expected
+                )
+                agreed += same
+                if self.same_answer(wrong, expected):
+                    continue
+                telling += 1
+                if not same:
+                    break
+            else:
+                # of two that explain the answers, the one that also agrees on more cases wins
+                # (a rule of 1e-6 beats one of 1e-7 that it contains)
+                if telling >= MIN_TELLING_CASES and agreed > best_agreed:
+                    best, best_agreed = mistake, agreed
+        return best
 
     def tolerance(self) -> str:
-        if self.kind == "str":
+        if self.kind == "str" or self.rtol == self.atol == 0:
             return "exactly"
         return f"to within relative {_num(self.rtol)}, absolute {_num(self.atol)}"
 
@@ -362,72 +340,130 @@ class Exercise:
         at = index[0] if len(index) == 1 else index
         return f"\n  worst at index {at}: expected {_fmt(e[index])}, got {_fmt(g[index])}"
 
-    def __call__(self, student) -> None:
-        """Check ``student`` on the fixed cases: print the verdict, or raise :class:`CheckFailed`."""
+    def check(self, student, timeout: float = CASE_TIMEOUT) -> None:
+        """:class:`~pdlib.checks.registry.Item`'s check: the same as calling the exercise."""
+        self(student, timeout=timeout)
+
+    def __call__(self, student, timeout: float = CASE_TIMEOUT) -> None:
+        """Check ``student`` on the fixed cases: print the verdict, or raise :class:`CheckFailed`.
+
+        Parameters
+        ----------
+        student : callable
+            The student's function.
+        timeout : float, optional
+            Seconds each case may run (:data:`CASE_TIMEOUT` by default).
+        """
         head = f"✘ {self.name} is not right yet."
         if not callable(student):
-            message = (f"{head}\nThe check needs your function itself: call "
-                       f"pdlib.checks.{self.name}({self.name}), without parentheses after "
-                       f"the name; got {_what(student)}.")
-            _record(self.name, "failed", message)
-            raise CheckFailed(message)
+            raise CheckFailed(
+                f"{head}\nThe check needs your function itself: call "
+                f"pdlib.checks.{self.name}({self.name}), without parentheses after "
+                f"the name; got {_what(student)}."
+            )
+        if not (
+            isinstance(timeout, (int, float))
+            and not isinstance(timeout, bool)
+            and math.isfinite(timeout)
+            and timeout > 0
+        ):
+            raise ValueError(f"timeout must be a finite number of seconds > 0, got {timeout!r}")
         cases = self.cases()
-        verdict = self.judge(cases, run_cases(student, [c.args() for c in cases], CASE_TIMEOUT))
-        _record(self.name, verdict.status, verdict.message)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            outcomes = run_cases(student, [c.args() for c in cases], timeout)
+        verdict = self.judge(cases, outcomes, timeout=timeout)
+        note = warnings_line(caught)
+        message = verdict.message + (f"\nYour code raised {note}" if note else "")
         if verdict.status in ("passed", "not attempted"):
-            print(verdict.message)
+            print(message)
             return
-        raise CheckFailed(verdict.message, status=verdict.status)
+        raise CheckFailed(message, status=verdict.status)
 
-    def judge(self, cases: list[Case], outcomes: list[Outcome]) -> "Verdict":
+    def judge(
+        self, cases: list[Case], outcomes: list[Outcome], timeout: float = CASE_TIMEOUT
+    ) -> "Verdict":
         """The verdict on a student's outcomes, one per case, against the reference.
 
         Runs wherever the reference runs: the in-notebook check calls it in the student's
         kernel, the grader in its own process on outcomes sent back from the submission's kernel.
         ``not attempted`` only when every case raised ``NotImplementedError``; otherwise the
         first case that went wrong decides the message. A function that raised is shown with
-        the line of its own code that raised (:meth:`Outcome.where`).
+        the line of its own code that raised, in the cell named as the student sees it.
+        ``timeout`` is the limit per case the outcomes were obtained with (for the message).
         """
         head = f"✘ {self.name} is not right yet."
         if outcomes and all(o.kind == "missing" for o in outcomes):
             return Verdict("error", f"{head}\nThe notebook defines no function named {self.name}.")
         if all(o.kind == "not implemented" for o in outcomes):
-            return Verdict("not attempted", f"… {self.name}: not attempted yet. Replace the line "
-                           f"raise NotImplementedError(...) with your solution, then run this cell again.")
-        answers = [(c, o.value) for c, o in zip(cases, outcomes) if o.kind == "value"]
-        for case, outcome in zip(cases, outcomes):
-            call = f"{self.name}({case})"
+            return Verdict(
+                "not attempted",
+                f"… {self.name}: not attempted yet. Replace the line "
+                f"raise NotImplementedError(...) with your solution, then run this "
+                f"cell again.",
+            )
+        for case_, outcome in zip(cases, outcomes):
+            call = f"{self.name}({case_})"
             if outcome.kind == "not implemented":
-                return Verdict("failed", f"{head}\nFor {call} your function raised NotImplementedError, "
-                               f"though it answers other cases: the solution is incomplete.")
+                return Verdict(
+                    "failed",
+                    f"{head}\nFor {call} your function raised "
+                    f"NotImplementedError, though it answers other cases: the "
+                    f"solution is incomplete.",
+                )
             if outcome.kind == "too slow":
-                return Verdict("failed", f"{head}\nFor {call} your function was still running after "
-                               f"{CASE_TIMEOUT:g} s and was stopped. Look for a loop that never "
-                               f"ends, or a very small time step.")
+                return Verdict(
+                    "failed",
+                    f"{head}\nFor {call} your function was still running "
+                    f"after {timeout:g} s and was stopped. Look for a loop that never "
+                    f"ends, or a very small time step.",
+                )
             if outcome.kind == "raised":
-                where = outcome.where()
-                return Verdict("error", f"{head}\nFor {call} your function raised {outcome.error}"
-                               + (f"\n  at {where}" if where else ""))
-            got, expected = outcome.value, case.call(self.reference)
+                where = _where(outcome)
+                return Verdict(
+                    "error",
+                    f"{head}\nFor {call} your function raised {outcome.error}"
+                    + (f"\n  at {where}" if where else ""),
+                )
+            got, expected = outcome.value, case_.call(self.reference)
             problem = self._shape_problem(got, expected)
             if problem:
                 return Verdict("failed", f"{head}\nFor {call} {problem}.")
-            if self.kind != "str" and not np.all(np.isfinite(self._values(got))):
-                return Verdict("failed", f"{head}\nFor {call} your function returned {_fmt(got)}, "
-                               f"which is not finite (NaN or infinity); expected {_fmt(expected)}.")
+            if not self._finite(got):
+                mistake = self.explaining_mistake(cases, outcomes)
+                return Verdict(
+                    "failed",
+                    f"{head}\nFor {call} your function returned {_fmt(got)}, "
+                    f"which is not finite (NaN or infinity); expected {_fmt(expected)}."
+                    + (f"\nHint: {mistake.message(case_)}" if mistake else ""),
+                )
             if not self._matches(got, expected):
-                hint = self._hint(case, got, answers)
+                mistake = self.explaining_mistake(cases, outcomes)
+                hint = mistake.message(case_) if mistake else None
                 if hint is None and self._close(got, expected):
                     hint = self._close_hint()
-                lines = [head, f"For {call}",
-                         f"  expected {_fmt(expected)}",
-                         f"  but got  {_fmt(got)}"
-                         + ("" if self.kind == "str" else f"   (compared {self.tolerance()})")
-                         + ("" if self.kind == "str" else self._difference(got, expected))]
+                lines = [
+                    head,
+                    f"For {call}",
+                    f"  expected {_fmt(expected)}",
+                    f"  but got  {_fmt(got)}"
+                    + ("" if self.kind == "str" else f"   (compared {self.tolerance()})")
+                    + ("" if self.kind == "str" else self._difference(got, expected)),
+                ]
                 if hint:
                     lines.append(f"Hint: {hint}")
                 return Verdict("failed", "\n".join(lines))
-        return Verdict("passed", f"✔ {self.name}: all {len(cases)} cases passed ({self.tolerance()}).")
+        return Verdict(
+            "passed", f"✔ {self.name}: all {len(cases)} cases passed ({self.tolerance()})."
+        )
+
+
+def _where(outcome: Outcome) -> str:
+    """``'In [4] (def f(x):), line 3: return x / 0'``, or ``''`` when the line is unknown."""
+    if not outcome.line:
+        return ""
+    cell = f"{cell_name(outcome.cell, cell_source(outcome.cell))}, " if outcome.cell else ""
+    return f"{cell}line {outcome.line}: {outcome.code.strip()}"
 
 
 class Verdict(NamedTuple):
