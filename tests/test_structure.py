@@ -20,7 +20,7 @@ LAYERS = [
     ["analytic", "lambertw"],
     ["steps"],
     ["integrators", "stability", "settling"],
-    ["bvp", "keyframes", "tracking", "arm"],
+    ["bvp", "keyframes", "tracking", "arm", "engines"],
     ["figures", "checks", "exercises"],
     ["__init__", "__main__"],
 ]

@@ -1,0 +1,183 @@
+"""pdlib.engines against the exact step, a float32 port of the published code, and root solves."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from pdlib import engines, steps
+
+
+def _port_float32(current, target, velocity, smooth_time, dt, max_speed=math.inf):
+    """The published SmoothDamp, line by line, in single precision (as the engine runs it)."""
+    f = np.float32
+    current, target, velocity = f(current), f(target), f(velocity)
+    smooth_time, dt, max_speed = f(smooth_time), f(dt), f(max_speed)
+    smooth_time = max(f(0.0001), smooth_time)
+    omega = f(2.0) / smooth_time
+    x = omega * dt
+    exp = f(1.0) / (f(1.0) + x + f(0.48) * x * x + f(0.235) * x * x * x)
+    change = current - target
+    original_to = target
+    max_change = max_speed * smooth_time
+    change = min(max(change, -max_change), max_change)
+    target = current - change
+    temp = (velocity + omega * change) * dt
+    velocity = (velocity - omega * temp) * exp
+    output = target + (change + temp) * exp
+    if (original_to - current > f(0.0)) == (output > original_to):
+        output = original_to
+        velocity = (output - original_to) / dt
+    return float(output), float(velocity)
+
+
+def _random_calls(rng, n):
+    return [dict(current=float(rng.uniform(-2, 2)), target=float(rng.uniform(-2, 2)),
+                 velocity=float(rng.uniform(-5, 5)), smooth_time=float(rng.uniform(0.02, 1.0)),
+                 dt=float(1.0 / rng.choice([24, 30, 60, 144])),
+                 max_speed=float(rng.choice([math.inf, rng.uniform(0.5, 10.0)])))
+            for _ in range(n)]
+
+
+def test_smooth_damp_matches_a_float32_port_of_the_published_code():
+    rng = np.random.default_rng(7)
+    guarded = 0
+    for call in _random_calls(rng, 400):
+        x, v = engines.smooth_damp(**call)
+        x32, v32 = _port_float32(**call)
+        assert x == pytest.approx(x32, abs=2e-6, rel=2e-6), call
+        assert v == pytest.approx(v32, abs=2e-5, rel=2e-6), call
+        guarded += v == 0.0
+    assert guarded >= 3  # the guard was exercised
+
+
+def test_smooth_damp_is_elementwise():
+    rng = np.random.default_rng(1)
+    calls = _random_calls(rng, 50)
+    arrays = {k: np.array([c[k] for c in calls]) for k in calls[0]}
+    x, v = engines.smooth_damp(**arrays)
+    for i, call in enumerate(calls):
+        xi, vi = engines.smooth_damp(**call)
+        assert x[i] == xi and v[i] == vi
+    assert x.dtype == np.float64
+
+
+def test_run_with_the_exact_exponential_and_no_guard_is_the_exact_step():
+    rng = np.random.default_rng(3)
+    x0, v0, g = rng.uniform(-1, 1, 20), rng.uniform(-3, 3, 20), rng.uniform(-1, 1, 20)
+    smooth_time, dt = rng.uniform(0.05, 1.0, 20), 1 / 60
+    targets = np.broadcast_to(g, (30, 20))
+    xs, vs = engines.smooth_damp_run(x0, v0, targets, smooth_time, dt, decay="exact", guard=False)
+    omega = 2.0 / smooth_time
+    x, v = x0, v0
+    for n in range(30):
+        x, v = steps.exact_step(x, v, dt, 1.0, omega**2, 2.0 * omega, g)
+        np.testing.assert_allclose(xs[n + 1], x, rtol=1e-13, atol=1e-14)
+        np.testing.assert_allclose(vs[n + 1], v, rtol=1e-13, atol=1e-13)
+
+
+def test_the_exact_run_follows_solve_ivp():
+    smooth_time, dt, n = 0.3, 1 / 30, 45
+    xs, _ = engines.smooth_damp_run(0.0, 0.5, np.ones(n), smooth_time, dt, decay="exact",
+                                    guard=False)
+    omega = 2.0 / smooth_time
+    sol = solve_ivp(lambda t, y: [y[1], -omega**2 * (y[0] - 1) - 2 * omega * y[1]], (0, n * dt),
+                    [0.0, 0.5], t_eval=np.arange(n + 1) * dt, rtol=1e-11, atol=1e-12)
+    np.testing.assert_allclose(xs, sol.y[0], atol=1e-9)
+
+
+def test_the_guard_snaps_onto_the_target_with_zero_velocity():
+    # thrown at the target fast enough to cross it (omega e0 + v0 pointing beyond)
+    x, v = engines.smooth_damp(0.0, 1.0, 50.0, 0.3, 1 / 30)
+    assert (x, v) == (1.0, 0.0)
+    xs, _ = engines.smooth_damp_run(0.0, 50.0, np.ones(1), 0.3, 1 / 30, guard=False)
+    assert xs[-1] > 1.0
+
+
+def test_the_clamp_limits_the_distance_seen():
+    far = engines.smooth_damp(0.0, 100.0, 0.0, 0.5, 1 / 60, max_speed=2.0)
+    near = engines.smooth_damp(0.0, 1.0, 0.0, 0.5, 1 / 60)  # 2 * 0.5 = 1 unit away
+    assert far == pytest.approx(near, rel=1e-15)
+
+
+def test_rational_decay_error_bounds_on_a_dense_grid():
+    x = np.linspace(0.0, 1.0, 100_001)
+    rel = np.abs(engines.rational_decay(x) * np.exp(x) - 1.0)
+    assert 1.0e-3 < rel.max() < 1.3e-3
+    x = np.linspace(0.0, 200.0, 400_001)
+    assert np.abs(engines.rational_decay(x) - np.exp(-x)).max() < 0.02
+
+
+def test_ramp_lag_matches_a_long_run_and_the_continuous_limit():
+    for decay in engines.DECAYS:
+        for hz in (30, 60, 144):
+            dt, n = 1 / hz, 40 * hz
+            targets = 2.0 * dt * np.arange(1, n + 1)
+            xs, _ = engines.smooth_damp_run(0.0, 0.0, targets, 0.3, dt, decay=decay)
+            assert targets[-1] - xs[-1] == pytest.approx(engines.ramp_lag(2.0, 0.3, dt, decay),
+                                                         rel=1e-10)
+    assert engines.ramp_lag(2.0, 0.3) == pytest.approx(0.6, rel=1e-15)
+    assert engines.ramp_lag(2.0, 0.3, 1e-6) == pytest.approx(0.6, rel=1e-5)
+
+
+def test_exp_lerp_composes_and_matches_the_first_order_flow():
+    a = engines.exp_lerp(engines.exp_lerp(0.2, 1.0, 3.0, 0.01), 1.0, 3.0, 0.01)
+    assert a == pytest.approx(engines.exp_lerp(0.2, 1.0, 3.0, 0.02), rel=1e-14)
+    assert a == pytest.approx(1.0 + (0.2 - 1.0) * math.exp(-3.0 * 0.02), rel=1e-14)
+
+
+def test_euler_lerp_limits_by_brute_force():
+    dt = 1 / 60
+    stable = engines.euler_lerp_rate_limit(dt)
+    monotone = engines.euler_lerp_rate_limit(dt, "monotone")
+    for rate in np.linspace(1.0, 200.0, 400):
+        e = 1.0
+        path = [e := e * (1 - rate * dt) for _ in range(200)]
+        assert (abs(path[-1]) < 1.0) == (rate < stable), rate  # decays, or grows
+        assert (min(path) >= 0) == (rate <= monotone), rate
+
+
+def _settle_brute(smooth_time, eps, v0):
+    """Settling time from (1 + (1 - c) u) e^{-u}, sampled densely then refined by brentq."""
+    omega = 2.0 / smooth_time
+    c = v0 / omega
+
+    def e(u):
+        return (1.0 + (1.0 - c) * u) * np.exp(-u)
+
+    u = np.linspace(0.0, 60.0, 600_001)
+    outside = np.flatnonzero(np.abs(e(u)) > eps)
+    i = outside[-1]
+    side = np.sign(e(u[i]))
+    return brentq(lambda s: side * e(s) - eps, u[i], u[i + 1], xtol=1e-14) / omega
+
+
+@pytest.mark.parametrize("T, eps, v0", [(1.0, 0.01, 0.0), (0.5, 0.05, 0.0), (2.0, 1e-3, 0.0),
+                                        (1.0, 0.01, 1.0), (1.0, 0.01, -2.0), (0.7, 0.02, 3.0)])
+def test_smooth_time_for_deadline_against_brentq(T, eps, v0):
+    s = engines.smooth_time_for_deadline(T, eps, v0)
+    assert _settle_brute(s, eps, v0) == pytest.approx(T, rel=1e-9)
+    if v0 == 0.0:
+        u = brentq(lambda u: (1 + u) * math.exp(-u) - eps, 0.0, 100.0, xtol=1e-15)
+        assert s == pytest.approx(2 * T / u, rel=1e-12)
+    # the softest: a slightly longer smooth time misses the deadline
+    assert _settle_brute(s * 1.001, eps, v0) > T
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: engines.smooth_damp(0, 1, 0, 0.3, 0.0), "dt must be > 0"),
+    (lambda: engines.smooth_damp(0, 1, 0, -0.3, 0.1), "smooth_time must be >= 0"),
+    (lambda: engines.smooth_damp(0, 1, 0, 0.3, 0.1, max_speed=-1), "max_speed must be >= 0"),
+    (lambda: engines.smooth_damp(np.nan, 1, 0, 0.3, 0.1), "current must be finite"),
+    (lambda: engines.smooth_damp_run(0, 0, [], 0.3, 0.1), "targets must hold one target"),
+    (lambda: engines.smooth_damp_run(0, 0, [1], 0.3, 0.1, decay="pade"), "decay must be one of"),
+    (lambda: engines.exp_lerp(0, 1, 1, -1), "dt must be > 0"),
+    (lambda: engines.smooth_time_for_deadline(1.0, 1.5), "eps must be < 1"),
+    (lambda: engines.smooth_time_for_deadline(0.0, 0.1), "T must be > 0"),
+    (lambda: engines.euler_lerp_rate_limit(0.1, "fast"), "kind must be one of"),
+])
+def test_bad_input_names_the_argument(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
