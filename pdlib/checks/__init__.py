@@ -39,6 +39,7 @@ from .catalogue import (
 )
 from .arrival import slowest_segment, stiffness_for_deadline
 from .engine import RESULTS_ENV, STATUSES, Case, CheckFailed, Exercise, Mistake
+from .engine_springs import lerp_max_stable_rate, smooth_damp_lag, smooth_time_for_deadline
 from .hold import held_swing_lag
 from .joints import inertia_scaled_gains
 from .offset import position_with_target
