@@ -58,7 +58,8 @@ smooth_time_for_deadline = Exercise(
                 "you took the smooth time to be the time it takes to arrive, as the engine's "
                 "documentation suggests. From rest, at t = smooth_time the particle still has "
                 "(1 + 2) e^{-2}, about 41 %, of the way to go. With omega = 2 / smooth_time the "
-                "distance is (1 + omega t) e^{-omega t}: solve (1 + u) e^{-u} = eps for u = omega T "
+                "distance is (1 + omega t) e^{-omega t}: solve (1 + u) e^{-u} = eps for "
+                "u = omega T "
                 "(u = -1 - W_{-1}(-eps / e)), then smooth_time = 2 T / u."),
         Mistake("omega = 1 / smooth time", _omega_is_one_over,
                 "your answer is half the right one: you used omega = 1 / smooth_time. The engine's "
