@@ -15,6 +15,7 @@ parts:
       - file: chapters/07_tracking
       - file: chapters/08_boundary_value
       - file: chapters/09_articulated
+      - file: chapters/10_engine_springs
   - caption: Lab
     chapters:
       - file: lab/pd_lab
@@ -29,6 +30,7 @@ parts:
       - file: exercises/07_tracking_exercises
       - file: exercises/08_boundary_value_exercises
       - file: exercises/09_articulated_exercises
+      - file: exercises/10_engine_springs_exercises
   - caption: Appendix
     chapters:
       - file: appendix/how_pdlib_computes_it
