@@ -29,7 +29,8 @@ largest rate its explicit Euler form ``lerp(x, g, rate dt)`` tolerates.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize import elementwise
+from scipy.special import lambertw
 
 from . import _validate
 from .settling import time_to_within
@@ -383,10 +384,11 @@ def smooth_time_for_deadline(T, eps, v0=0.0):
       :math:`\\omega` times the distance), and a throw at the target can overshoot by more than
       ``eps`` for soft springs. The answer is then the largest smooth time whose settling time
       is at most ``T`` (the softest spring that meets the deadline): settling times on a
-      geometric grid of smooth times bracket the last crossing of ``T``, which
-      :func:`scipy.optimize.brentq` refines. Above the grid's end, ``max(2T, 2 c / v0)`` with
-      ``c`` the throw ``v0 / omega`` whose overshoot equals ``eps``, every settling time exceeds
-      ``T``.
+      geometric grid of smooth times bracket the last crossing of ``T``, which a vectorized
+      bracketing root solve (:func:`scipy.optimize.elementwise.find_root`) refines. Beyond the
+      grid's end, ``max(2 T / min(1, ln(1 / eps)), 2 c / v0)`` with ``c`` the throw
+      ``v0 / omega`` whose overshoot equals ``eps``, every settling time exceeds ``T``, so no
+      later crossing is missed; one narrower than the grid's spacing could be.
 
     Parameters
     ----------
@@ -423,10 +425,10 @@ def smooth_time_for_deadline(T, eps, v0=0.0):
     v0 = _validate.real_array("v0", v0)
     T, eps, v0 = _validate.broadcast(T=T, eps=eps, v0=v0)
     u = time_to_within(eps, 1.0, 0.0, 1.0, 1.0, 2.0)  # settling time at omega = 1, from rest
-    out = np.asarray(2.0 * T / u, dtype=float).copy()
-    for i in np.ndindex(out.shape):
-        if v0[i] != 0:
-            out[i] = _with_velocity(float(T[i]), float(eps[i]), float(v0[i]))
+    out = np.array(2.0 * T / u, dtype=float)
+    moving = v0 != 0
+    if moving.any():
+        out[moving] = _with_velocity(T[moving], eps[moving], v0[moving])
     return _validate.unwrap(out)
 
 
@@ -436,26 +438,30 @@ def _settling(smooth_time, eps, v0):
     return time_to_within(eps, 1.0, -v0, 1.0, omega**2, 2.0 * omega)
 
 
+def _deadline_crossing(smooth_time, eps, v0, T):
+    """Zero where the settling time of the smooth time ``smooth_time`` equals ``T``."""
+    return _settling(smooth_time, eps, v0) - T
+
+
 def _with_velocity(T, eps, v0):
-    """:func:`smooth_time_for_deadline` for one particle with ``v0 != 0``."""
-    top = 2.0 * T / min(1.0, -np.log(eps))  # u >= ln(1 / eps) until the throw turns back
-    if v0 > 0:
-        # a throw c = v0 / omega > 1 crosses and turns back (c - 1) e^{-c/(c-1)} beyond: above
-        # the c where that equals eps the turning point, at omega t = c / (c - 1) > 1, is outside
-        c = 1.0 + brentq(lambda y: y * np.exp(-1.0 - 1.0 / y) - eps, 1e-3, 10.0 + 10.0 * eps)
-        top = max(top, 2.0 * c / v0)
-    top *= 1.01
-    grid = np.geomspace(top * 1e-9, top, _DEADLINE_GRID)
-    settle = _settling(grid, eps, v0)
-    meets = np.flatnonzero(settle <= T)
-    if meets.size == 0:  # pragma: no cover - the smallest smooth time settles at once
-        raise RuntimeError("smooth_time_for_deadline: no smooth time on the grid meets T")
-    last = meets[-1]
-    if last == grid.size - 1:  # pragma: no cover - excluded by the bound on the grid's end
+    """:func:`smooth_time_for_deadline` on flat arrays with ``v0 != 0``, all at once."""
+    top = 2.0 * T / np.minimum(1.0, -np.log(eps))  # u >= ln(1 / eps) until a throw turns back
+    # a throw c = v0 / omega > 1 crosses and turns back (c - 1) e^{-c/(c-1)} beyond the target;
+    # above the c where that equals eps (c - 1 = 1 / W_0(1 / (e eps))) the turn, at
+    # omega t = c / (c - 1) > 1, leaves the band, so the settling time exceeds smooth_time / 2
+    c = 1.0 + 1.0 / lambertw(1.0 / (np.e * eps)).real
+    top = 1.01 * np.where(v0 > 0, np.maximum(top, 2.0 * c / np.where(v0 > 0, v0, 1.0)), top)
+    grid = top[:, None] * np.geomspace(1e-9, 1.0, _DEADLINE_GRID)
+    meets = _settling(grid, eps[:, None], v0[:, None]) <= T[:, None]
+    if not meets.any(axis=1).all() or meets[:, -1].any():  # pragma: no cover - see the bounds
         raise RuntimeError("smooth_time_for_deadline: the grid does not bracket the answer")
-    lo, hi = grid[last], grid[last + 1]
-    return float(brentq(lambda s: float(_settling(s, eps, v0)) - T, lo, hi, xtol=1e-15,
-                        rtol=4 * np.finfo(float).eps))
+    last = meets.shape[1] - 1 - np.argmax(meets[:, ::-1], axis=1)
+    rows = np.arange(T.size)
+    res = elementwise.find_root(_deadline_crossing, (grid[rows, last], grid[rows, last + 1]),
+                                args=(eps, v0, T))
+    if not np.all(res.success):  # pragma: no cover - a valid bracket always converges
+        raise RuntimeError("smooth_time_for_deadline: the root solve did not converge")
+    return res.x
 
 
 __all__ = ["MIN_SMOOTH_TIME", "RATIONAL_COEFFICIENTS", "DECAYS", "LERP_LIMITS", "rational_decay",

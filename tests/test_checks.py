@@ -19,7 +19,8 @@ def test_catalogue_is_complete():
                 "max_stable_dt", "computed_torque", "crossing_time", "ramp_lag", "feedforward_target",
                 "semi_implicit_max_dt", "inertia_scaled_gains", "setpoint_for_end_velocity",
                 "position_with_target", "slowest_segment", "stiffness_for_deadline",
-                "stable_pd_max_stiffness", "held_swing_lag", "pendulum_rest_angle"}
+                "stable_pd_max_stiffness", "held_swing_lag", "pendulum_rest_angle",
+                "smooth_time_for_deadline", "smooth_damp_lag", "lerp_max_stable_rate"}
     assert set(checks.CATALOGUE) == expected
     for ex in EXERCISES:
         assert getattr(checks, ex.name) is ex

@@ -154,16 +154,24 @@ def _settle_brute(smooth_time, eps, v0):
     return brentq(lambda s: side * e(s) - eps, u[i], u[i + 1], xtol=1e-14) / omega
 
 
-@pytest.mark.parametrize("T, eps, v0", [(1.0, 0.01, 0.0), (0.5, 0.05, 0.0), (2.0, 1e-3, 0.0),
-                                        (1.0, 0.01, 1.0), (1.0, 0.01, -2.0), (0.7, 0.02, 3.0)])
-def test_smooth_time_for_deadline_against_brentq(T, eps, v0):
+@pytest.mark.parametrize("T, eps, v0, continuous", [
+    (1.0, 0.01, 0.0, True), (0.5, 0.05, 0.0, True), (2.0, 1e-3, 0.0, True),
+    (1.0, 0.01, 1.0, True), (1.0, 0.01, -2.0, True), (0.7, 0.02, 3.0, True),
+    (1.0, 0.01, 20.0, True),
+    (0.3, 0.5, 4.0, False),  # the answer sits where the overshoot starts to leave the band
+])
+def test_smooth_time_for_deadline_against_brentq(T, eps, v0, continuous):
     s = engines.smooth_time_for_deadline(T, eps, v0)
-    assert _settle_brute(s, eps, v0) == pytest.approx(T, rel=1e-9)
+    # the largest smooth time that meets the deadline: just below it does, just above does not
+    assert _settle_brute(s * (1 - 1e-9), eps, v0) <= T * (1 + 1e-9)
+    assert _settle_brute(s * (1 + 1e-6), eps, v0) > T
+    if continuous:
+        assert _settle_brute(s, eps, v0) == pytest.approx(T, rel=1e-9)
+    else:
+        assert _settle_brute(s * (1 + 1e-6), eps, v0) > 1.5 * _settle_brute(s * (1 - 1e-6), eps, v0)
     if v0 == 0.0:
         u = brentq(lambda u: (1 + u) * math.exp(-u) - eps, 0.0, 100.0, xtol=1e-15)
         assert s == pytest.approx(2 * T / u, rel=1e-12)
-    # the softest: a slightly longer smooth time misses the deadline
-    assert _settle_brute(s * 1.001, eps, v0) > T
 
 
 @pytest.mark.parametrize("call, match", [

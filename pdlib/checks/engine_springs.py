@@ -2,8 +2,8 @@
 
 References are :mod:`pdlib.engines`: :func:`~pdlib.engines.smooth_time_for_deadline`,
 :func:`~pdlib.engines.ramp_lag` (in continuous time) and
-:func:`~pdlib.engines.euler_lerp_rate_limit`. The predict-then-run question on the overshoot
-guard is registered here too. The exercises are registered in
+:func:`~pdlib.engines.euler_lerp_rate_limit`. The notebook's predict-then-run question on the
+overshoot guard is in :mod:`pdlib.checks.question_bank`. The exercises are registered in
 :data:`pdlib.checks.catalogue.CATALOGUE`.
 """
 
@@ -16,7 +16,6 @@ from scipy.special import lambertw
 from .. import engines
 from .catalogue import CATALOGUE
 from .engine import Case, Exercise, Mistake
-from .questions import Question, register
 
 _NOTEBOOK = "10_engine_springs_exercises"
 
@@ -24,8 +23,6 @@ _NOTEBOOK = "10_engine_springs_exercises"
 def _case(**kw):
     return Case(kw)
 
-
-# --- the smooth time that meets a deadline --------------------------------------------------
 
 def _ref_smooth_time_for_deadline(T, eps):
     return float(engines.smooth_time_for_deadline(T, eps))
@@ -73,8 +70,6 @@ smooth_time_for_deadline = Exercise(
 )
 
 
-# --- the lag behind a moving target ---------------------------------------------------------
-
 def _ref_smooth_damp_lag(speed, smooth_time):
     return float(engines.ramp_lag(speed, smooth_time))
 
@@ -107,8 +102,6 @@ smooth_damp_lag = Exercise(
 )
 
 
-# --- the explicit Euler lerp ----------------------------------------------------------------
-
 def _ref_lerp_max_stable_rate(dt):
     return float(engines.euler_lerp_rate_limit(dt))
 
@@ -127,6 +120,10 @@ lerp_max_stable_rate = Exercise(
                 "1 / dt is where the lerp stops approaching from one side (rate dt <= 1). Past it "
                 "the value overshoots and oscillates, but the factor 1 - rate dt still has size "
                 "below 1 up to rate dt = 2: it is stable until 2 / dt."),
+        Mistake("the spring's limit", lambda dt: (2.0 / dt) ** 2,
+                "(2 / dt)^2 is the limit on k / m of semi-implicit Euler for an undamped spring, "
+                "a second-order equation. The lerp is first order: its rate enters the step as "
+                "rate dt itself, and the factor 1 - rate dt has size below 1 until rate = 2 / dt."),
         Mistake("rate times dt", lambda dt: 2.0 * dt,
                 "your limit is 2 dt, which is not a rate (1/s). The step multiplies the distance "
                 "by 1 - rate dt, and |1 - rate dt| < 1 means rate < 2 / dt."),
@@ -135,24 +132,3 @@ lerp_max_stable_rate = Exercise(
 
 for _exercise in (smooth_time_for_deadline, smooth_damp_lag, lerp_max_stable_rate):
     CATALOGUE[_exercise.name] = _exercise
-
-
-# --- predict, then run: the overshoot guard ------------------------------------------------
-
-guard_after_crossing = register(Question(
-    "guard_after_crossing", "choice", _NOTEBOOK, options=("a", "b", "c", "d"),
-    key="23fa6a256f83905c7299433a6ebf355276f7dd3c4a63e674a638ed06c86b83cb",
-    feedback={
-        "2ff7a44a194b9114ff34faaa4f778c0aae166fe4c3034146a54d8616e23fd316":
-            "That is what the critically damped particle itself does: thrown fast enough it "
-            "crosses its target once and comes back. SmoothDamp's last lines catch a step that "
-            "lands past the target and replace its result.",
-        "63e67ff110789e4c8132ddd81cc539c21375337562efc7031459aa4419e67411":
-            "Critical damping does not prevent a crossing: a particle thrown at its target "
-            "faster than omega times its distance passes it once. The step lands past the "
-            "target, and the guard, not the damping, decides what is returned.",
-        "61031a2c8c9b250201948589b0015114179e583f4f11b883f026231e4caaac5b":
-            "The guard sets the velocity too: it returns (output - target) / dt with the output "
-            "moved onto the target, which is zero. The velocity jumps to 0 in one frame.",
-    },
-))
