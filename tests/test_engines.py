@@ -189,3 +189,23 @@ def test_smooth_time_for_deadline_against_brentq(T, eps, v0, continuous):
 def test_bad_input_names_the_argument(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def test_the_guard_figure_draws_what_smooth_damp_run_computes():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from pdlib.figures.engines import overshoot_guard_figure
+
+    before = dict(matplotlib.rcParams)
+    fig = overshoot_guard_figure(smooth_time=0.3, dt=1 / 30, v0=12.0, t_end=1.0)
+    assert dict(matplotlib.rcParams) == before
+    top_left, bottom_left = fig.axes[0], fig.axes[2]
+    xs, vs = engines.smooth_damp_run(0.0, 12.0, np.ones(30), 0.3, 1 / 30)
+    guarded = [line for line in top_left.lines if "guard)" in str(line.get_label())][0]
+    np.testing.assert_array_equal(guarded.get_ydata(), xs)
+    guarded_v = [line for line in bottom_left.lines if "guard)" in str(line.get_label())][0]
+    np.testing.assert_array_equal(guarded_v.get_ydata(), vs)
+    for ax in fig.axes:
+        assert "(s)" in ax.get_xlabel() or ax.get_xlabel() == ""
+        assert "(m" in ax.get_ylabel()
