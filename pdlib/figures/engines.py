@@ -139,7 +139,9 @@ def smooth_time_figure(eps=0.01, throws=(0.0, 1.0, -1.0)):
     for c, color in zip(throws, colors):
         e, _ = response(2.0 * s, 1.0, -c, 1.0, 1.0, 2.0)  # omega = 1 in the time u = omega t
         settle = time_to_within(eps, 1.0, -c, 1.0, 1.0, 2.0) / 2.0
-        ax.semilogy(s, np.abs(e), color=color, lw=2, label=f"v0 = {c:g} ω (toward the target)")
+        label = ("from rest" if c == 0 else f"toward it at {c:g} ω × distance" if c > 0
+                 else f"away from it at {-c:g} ω × distance")
+        ax.semilogy(s, np.abs(e), color=color, lw=2, label=label)
         ax.plot([settle], [eps], "o", color=color)
     ax.axhline(eps, color=COLORS["muted"], lw=1, ls=":")
     ax.axvline(1.0, color=COLORS["muted"], lw=1, ls="--")
