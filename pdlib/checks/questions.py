@@ -24,7 +24,8 @@ into an :class:`~pdlib.checks.engine.Verdict`: ``None`` is ``not attempted`` (th
 version of a notebook sets every answer to ``None``), the right answer ``passed``, anything else
 ``failed`` with a message that says why. The in-notebook checks call it in the student's kernel;
 the grader calls it in its own process on the value the kernel sent back. The questions
-themselves are written in :mod:`pdlib.checks.question_bank`, which fills :data:`QUESTIONS`.
+themselves are written in the content modules (:mod:`pdlib.checks.content`), which fill
+:data:`QUESTIONS`.
 
 Examples
 --------

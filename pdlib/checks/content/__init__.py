@@ -16,6 +16,7 @@ from . import (
     n07_tracking,  # noqa: F401
     n08_boundary_value,  # noqa: F401
     n09_articulated,  # noqa: F401
+    n10_engine_springs,  # noqa: F401
 )
 
 #: The content modules, in the order of the notebooks.
@@ -29,4 +30,5 @@ MODULES = (
     n07_tracking,
     n08_boundary_value,
     n09_articulated,
+    n10_engine_springs,
 )
