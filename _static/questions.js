@@ -49,8 +49,8 @@
   function keystream(salt, questionId, stream, label, length) {
     var out = new Uint8Array(length), count = 0;
     while (32 * count < length) {
-      var block = sha().digest(sha().utf8(salt + "\u0000" + questionId + "\u0000" + stream + "\u0000" +
-                                          label + "\u0000" + count));
+      var text = [salt, questionId, stream, label, String(count)].join("\u0000");
+      var block = sha().digest(sha().utf8(text));
       for (var i = 0; i < 32 && 32 * count + i < length; i++) out[32 * count + i] = block[i];
       count++;
     }
@@ -88,7 +88,8 @@
       }
       text = text.replace(/0+$/, "").replace(/\.$/, "");
     } else {
-      var mantissa = (digits.charAt(0) + "." + digits.slice(1)).replace(/0+$/, "").replace(/\.$/, "");
+      var mantissa = digits.charAt(0) + "." + digits.slice(1);
+      mantissa = mantissa.replace(/0+$/, "").replace(/\.$/, "");
       var e = Math.abs(exp);
       text = mantissa + "e" + (exp < 0 ? "-" : "+") + (e < 10 ? "0" : "") + e;
     }
@@ -99,7 +100,9 @@
   function verdict(data, answer) {
     var id = data.id, salt = data.salt;
     if (data.kind === "choice") {
-      if (data.options.indexOf(answer) < 0) throw new RangeError("answer must be one of " + data.options);
+      if (data.options.indexOf(answer) < 0) {
+        throw new RangeError("answer must be one of " + data.options + ", got " + answer);
+      }
       return {
         status: salted(salt, id, answer) === data.key ? "passed" : "failed",
         message: opened(salt, id, answer, data.sealed[answer], CHOICE_STREAM)
@@ -111,8 +114,8 @@
       return {status: "passed", message: data.passed.replace("{value}", shown)};
     }
     if (Object.prototype.hasOwnProperty.call(data.hints, digest)) {
-      return {status: "failed",
-              message: opened(salt, id, token, data.hints[digest], HINT_STREAM).replace("{value}", shown)};
+      var hint = opened(salt, id, token, data.hints[digest], HINT_STREAM);
+      return {status: "failed", message: hint.replace("{value}", shown)};
     }
     return {status: "failed", message: data.failed.replace("{value}", shown)};
   }
@@ -127,8 +130,10 @@
     }
     var field = form.querySelector("input.checked-question-value");
     var text = field.value.trim();
-    if (text === "") return {error: "Type your answer (a number" + (data.unit ? ", in " + data.unit : "") +
-                                    "), then press Check."};
+    if (text === "") {
+      var unit = data.unit ? ", in " + data.unit : "";
+      return {error: "Type your answer (a number" + unit + "), then press Check."};
+    }
     if (!NUMBER.test(text)) {
       return {error: "✘ " + data.id + " is not right yet.\n" + JSON.stringify(field.value) +
                      " is not a number: write it with digits, a point and an optional exponent " +

@@ -52,7 +52,8 @@
       }
       var a = h[0], b = h[1], c = h[2], d = h[3], e = h[4], f = h[5], g = h[6], k = h[7];
       for (i = 0; i < 64; i++) {
-        var t1 = (k + (rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25)) + ((e & f) ^ (~e & g)) + K[i] + w[i]) | 0;
+        var sigma1 = rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25);
+        var t1 = (k + sigma1 + ((e & f) ^ (~e & g)) + K[i] + w[i]) | 0;
         var t2 = ((rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22)) + ((a & b) ^ (a & c) ^ (b & c))) | 0;
         k = g; g = f; f = e; e = (d + t1) | 0;
         d = c; c = b; b = a; a = (t1 + t2) | 0;
@@ -72,7 +73,9 @@
   }
 
   window.pdlibSha256 = {
-    digest: function (bytes) { return digest(bytes instanceof Uint8Array ? bytes : new Uint8Array(bytes)); },
+    digest: function (bytes) {
+      return digest(bytes instanceof Uint8Array ? bytes : new Uint8Array(bytes));
+    },
     hex: function (text) { return toHex(digest(utf8(text))); },
     utf8: utf8,
     toHex: toHex

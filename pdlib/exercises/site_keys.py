@@ -154,7 +154,7 @@ def opened(question_id: str, label: str, sealed: str, stream: str = CHOICE_STREA
     """The text :func:`seal` sealed (the page does the same to show a message)."""
     data = bytes.fromhex(sealed)
     plain = bytes(a ^ b for a, b in zip(data, keystream(question_id, stream, label, len(data))))
-    return plain.rstrip(b"\x00").decode("utf-8")
+    return plain.rstrip(b"\x00").decode("utf-8", errors="replace")  # as TextDecoder does
 
 
 def _prefix(question, values) -> str:
@@ -168,7 +168,8 @@ def _prefix(question, values) -> str:
     while common < min(len(m1), len(m2)) and m1[common] == m2[common]:
         common += 1
     places = [i for i in range(max(0, common - len(s1)), common + 1)
-              if m1.startswith(s1, i) and m2.startswith(s2, i) and m1[i + len(s1):] == m2[i + len(s2):]]
+              if m1.startswith(s1, i) and m2.startswith(s2, i)
+              and m1[i + len(s1):] == m2[i + len(s2):]]
     if len(places) != 1:
         raise ValueError(f"{question.id}: cannot tell where its message shows the answer")
     return m1[:places[0]]
@@ -224,7 +225,8 @@ def number_payload(question) -> dict:
     for tokens, text in texts:
         for token in tokens:
             digest = salted(question.id, token)
-            if digest not in passing and digest not in hints:  # the first hint that fits, as in judge
+            # the first hint that fits wins, as in Question.judge; passing comes first
+            if digest not in passing and digest not in hints:
                 hints[digest] = seal(question.id, token, text, length, HINT_STREAM)
     return {"kind": "number", "id": question.id, "rtol": rtol, "atol": atol, "unit": question.unit,
             "keys": sorted(passing), "hints": dict(sorted(hints.items())),
