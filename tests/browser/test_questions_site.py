@@ -1,0 +1,310 @@
+"""The checked questions' forms on the exercise pages (_ext/checked_questions.py) in Chromium.
+
+On the full site (``make book``, in ``_build/html``) and on the public one (``make publish``, in
+``_build/publish/site``; or ``_build/html`` when it was the last built there): every option of
+every choice question and numbers inside and outside every number question's precision get the
+message the notebook's check gives (:meth:`pdlib.checks.Question.judge`). The page's SHA-256, grid
+and number formatting are compared with Python's hashlib, ``site_keys.grid_token`` and ``:g``.
+The forms work with the keyboard, on file://, http and https, without ``crypto.subtle`` and
+without any request leaving the machine, and pass axe in both colour modes.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import http.server
+import json
+import ssl
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+from conftest import AXE, ROOT, SITE
+from pdlib.checks import QUESTIONS
+from pdlib.exercises import site_keys
+
+PUBLISHED_SITE = ROOT / "_build" / "publish" / "site"
+CHOICES = [q for q in QUESTIONS.values() if q.kind == "choice"]
+NUMBERS = [q for q in QUESTIONS.values() if q.kind == "number"]
+
+#: Run before any page script: the page must not need the browser's crypto.subtle (missing on
+#: plain http from another host).
+NO_SUBTLE = """
+try { Object.defineProperty(window.crypto, "subtle", {get: function () { return undefined; }}); }
+catch (e) {}
+"""
+
+
+def site_of(edition: str):
+    """The built site of ``edition`` ("full" or "public"), or None if it is not built."""
+    marker = ROOT / "_build" / ".site"
+    last = marker.read_text().strip() if marker.is_file() else ""
+    if edition == "full":
+        return SITE if last == "full" and (SITE / "index.html").is_file() else None
+    if last == "public" and (SITE / "index.html").is_file():
+        return SITE
+    return PUBLISHED_SITE if (PUBLISHED_SITE / "index.html").is_file() else None
+
+
+def page_of(question) -> str:
+    return f"exercises/{question.notebook}.html"
+
+
+class _Quiet(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args):
+        pass
+
+
+@pytest.fixture(scope="module")
+def certificate(tmp_path_factory):
+    """A self-signed certificate for 127.0.0.1, made with openssl."""
+    folder = tmp_path_factory.mktemp("tls")
+    subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "1",
+                    "-subj", "/CN=127.0.0.1", "-keyout", str(folder / "key.pem"),
+                    "-out", str(folder / "cert.pem")], check=True, capture_output=True)
+    return folder / "cert.pem", folder / "key.pem"
+
+
+@pytest.fixture(scope="module")
+def serve(certificate):
+    """``serve(edition, scheme)``: the base URL of that site served on 127.0.0.1."""
+    servers = {}
+
+    def _serve(edition: str, scheme: str = "http") -> str:
+        if (edition, scheme) not in servers:
+            root = site_of(edition)
+            if root is None:
+                pytest.fail(f"no {edition} site built: run `make book`"
+                            + (" and `make publish`" if edition == "public" else ""))
+            handler = functools.partial(_Quiet, directory=str(root))
+            server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+            if scheme == "https":
+                context = ssl.SSLContext(ssl.PROTOCOL_TLS_SERVER)
+                context.load_cert_chain(*map(str, certificate))
+                server.socket = context.wrap_socket(server.socket, server_side=True)
+            threading.Thread(target=server.serve_forever, daemon=True).start()
+            servers[edition, scheme] = (server, f"{scheme}://127.0.0.1:{server.server_port}/")
+        return servers[edition, scheme][1]
+
+    yield _serve
+    for server, _ in servers.values():
+        server.shutdown()
+        server.server_close()
+
+
+class Visit:
+    """One page in a fresh context that lets only this machine through and logs errors."""
+
+    def __init__(self, browser, url: str, color_scheme: str = "light", javascript: bool = True):
+        self.external, self.errors = [], []
+        self.context = browser.new_context(color_scheme=color_scheme, ignore_https_errors=True,
+                                           java_script_enabled=javascript)
+        self.context.add_init_script(NO_SUBTLE)
+
+        def route(r):
+            url = r.request.url
+            host = url.split("/")[2].split(":")[0] if "://" in url else ""
+            if url.startswith(("file:", "data:", "blob:")) or host in ("127.0.0.1", "localhost"):
+                r.continue_()
+            else:
+                self.external.append(url)
+                r.abort()
+
+        self.context.route("**/*", route)
+        self.page = self.context.new_page()
+        self.page.on("console", lambda m: self.errors.append(m.text) if m.type == "error" else None)
+        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
+        self.page.goto(url, wait_until="load")
+        if javascript:
+            self.page.wait_for_selector("form.checked-question[data-ready='1']")
+
+    def form(self, question_id: str):
+        return self.page.locator(f'form[data-question="{question_id}"]')
+
+    def choose(self, question_id: str, option: str) -> tuple[str, str]:
+        form = self.form(question_id)
+        form.locator(f'input[type=radio][value="{option}"]').check()
+        form.get_by_role("button", name="Check").click()
+        return self.verdict(question_id)
+
+    def enter(self, question_id: str, text: str) -> tuple[str, str]:
+        form = self.form(question_id)
+        form.locator("input.checked-question-value").fill(text)
+        form.get_by_role("button", name="Check").click()
+        return self.verdict(question_id)
+
+    def verdict(self, question_id: str) -> tuple[str, str]:
+        status = self.form(question_id).get_by_role("status")
+        return status.get_attribute("data-status"), status.text_content()
+
+    def close(self):
+        self.context.close()
+
+
+@pytest.fixture
+def visit(browser):
+    visits = []
+
+    def _visit(url: str, **kwargs) -> Visit:
+        visits.append(Visit(browser, url, **kwargs))
+        return visits[-1]
+
+    yield _visit
+    for v in visits:
+        v.close()
+
+
+EDITIONS = ["full", "public"]
+
+
+@pytest.mark.parametrize("edition", EDITIONS)
+def test_every_option_of_every_choice_question_gets_the_notebook_s_message(serve, visit, edition):
+    pages = {}
+    for question in CHOICES:
+        if question.notebook not in pages:
+            pages[question.notebook] = visit(serve(edition) + page_of(question))
+        v = pages[question.notebook]
+        form = v.form(question.id)
+        assert form.locator("input[type=radio]").evaluate_all("els => els.map(e => e.value)") \
+            == list(question.options)
+        for option in question.options:
+            verdict = question.judge(option)
+            assert v.choose(question.id, option) == (verdict.status, verdict.message)
+    for v in pages.values():
+        assert v.errors == [] and v.external == []
+
+
+@pytest.mark.parametrize("edition", EDITIONS)
+def test_numbers_inside_and_outside_the_precision(serve, visit, edition):
+    for question in NUMBERS:
+        v = visit(serve(edition) + page_of(question))
+        reference, rtol = question.expected(), question.rtol
+        inside = [reference, reference * (1 + rtol / 3), reference * (1 - rtol / 3)]
+        outside = [reference * (1 + 3 * rtol), reference * (1 - 3 * rtol), -reference]
+        hinted = [h.resolve() for h in question.hints]
+        for value in inside + outside + hinted:
+            verdict = question.judge(value)
+            expected = "passed" if value in inside else "failed"
+            assert verdict.status == expected  # the notebook agrees that it should
+            assert v.enter(question.id, repr(value)) == (expected, verdict.message), value
+        status, message = v.enter(question.id, "twelve")
+        assert status == "failed" and "is not a number" in message
+        assert v.errors == [] and v.external == []
+
+
+@pytest.mark.parametrize("edition", EDITIONS)
+def test_the_page_s_routines_are_python_s(serve, visit, edition):
+    """SHA-256, the grid, :g and the verdict, in the page, against hashlib and site_keys."""
+    v = visit(serve(edition) + page_of(NUMBERS[0]))
+    rng = np.random.default_rng(11)
+    texts = ["", "abc", "é ✔ \u0000 x", *("q" * n for n in (54, 55, 56, 63, 64, 65, 119, 200)),
+             *("".join(map(chr, rng.integers(32, 0x2FFF, int(n)))) for n in rng.integers(0, 150, 40))]
+    assert v.page.evaluate("ts => ts.map(t => pdlibSha256.hex(t))", texts) \
+        == [hashlib.sha256(t.encode("utf-8")).hexdigest() for t in texts]
+
+    values = [float(x) for x in rng.lognormal(0.0, 10.0, 600) * rng.choice([-1.0, 1.0], 600)]
+    values += [0.0, -0.0, 5e-324, 1.7e308, 1.0, 1.001, 0.999, 123456.5, 999998.5, 999999.5,
+               0.125, 1e-5, 1e16, 100000.0, 1e6, 2.5e-5]
+    for rtol, atol in ((1e-3, 0.0), (5e-3, 0.0), (1e-3, 1e-3), (0.05, 2.0)):
+        got = v.page.evaluate(f"vs => vs.map(x => pdlibQuestions.gridToken(x, {rtol}, {atol}))",
+                              values)
+        assert got == [site_keys.grid_token(x, rtol, atol) for x in values]
+    assert v.page.evaluate("vs => vs.map(pdlibQuestions.formatG)", values) \
+        == [f"{x:g}" for x in values]
+
+    for question in QUESTIONS.values():
+        data = dict(site_keys.payload(question.id), salt=site_keys.SALT)
+        answers = list(question.options) if question.kind == "choice" else [
+            question.expected() * f for f in (1.0, 1.0007, 0.99, 3.0, -1.0)]
+        got = v.page.evaluate("([d, as]) => as.map(a => pdlibQuestions.verdict(d, a))",
+                              [data, answers])
+        assert [(g["status"], g["message"]) for g in got] \
+            == [site_keys.site_verdict(data, a) for a in answers]
+    assert v.page.evaluate("window.crypto.subtle === undefined")
+
+
+@pytest.mark.parametrize("edition", EDITIONS)
+def test_the_forms_answer_from_the_keyboard(serve, visit, edition):
+    choice = next(q for q in CHOICES if len(q.options) >= 3)
+    v = visit(serve(edition) + page_of(choice))
+    page = v.page
+    form = v.form(choice.id)
+    form.locator("input[type=radio]").first.focus()
+    page.keyboard.press("Space")
+    page.keyboard.press("ArrowDown")  # the second option, as a radio group moves
+    assert form.locator("input[type=radio]:checked").get_attribute("value") == choice.options[1]
+    page.keyboard.press("Tab")
+    assert page.evaluate("document.activeElement.textContent") == "Check"
+    page.keyboard.press("Enter")
+    verdict = choice.judge(choice.options[1])
+    assert v.verdict(choice.id) == (verdict.status, verdict.message)
+
+    number = NUMBERS[0]
+    v = visit(serve(edition) + page_of(number))
+    field = v.form(number.id).locator("input.checked-question-value")
+    field.focus()
+    v.page.keyboard.type(repr(number.expected()))
+    v.page.keyboard.press("Enter")
+    assert v.verdict(number.id) == ("passed", number.judge(number.expected()).message)
+
+
+@pytest.mark.parametrize("edition", EDITIONS)
+@pytest.mark.parametrize("scheme", ["file", "https"])
+def test_the_forms_work_on_file_and_https(serve, visit, edition, scheme):
+    choice, number = CHOICES[0], NUMBERS[-1]
+    for question in (choice, number):
+        base = site_of(edition).as_uri() + "/" if scheme == "file" else serve(edition, "https")
+        v = visit(base + page_of(question))
+        if question.kind == "choice":
+            right = next(o for o in question.options if question.judge(o).status == "passed")
+            assert v.choose(question.id, right) == ("passed", question.judge(right).message)
+        else:
+            wrong = question.expected() * 1.01
+            assert v.enter(question.id, repr(wrong)) == ("failed", question.judge(wrong).message)
+        assert v.page.evaluate("window.crypto.subtle === undefined")
+        assert v.errors == [] and v.external == []
+
+
+@pytest.mark.parametrize("edition", EDITIONS)
+def test_without_javascript_no_form_shows(serve, visit, edition):
+    v = visit(serve(edition) + page_of(CHOICES[0]), javascript=False)
+    forms = v.page.locator("form.checked-question")
+    assert forms.count() >= 1 and not forms.first.is_visible()
+
+
+AXE_FORMS = """async () => {
+    const result = await axe.run({include: [['form.checked-question']]},
+                                 {resultTypes: ['violations']});
+    return result.violations.map(v => ({rule: v.id, impact: v.impact, help: v.help,
+                                        where: v.nodes.slice(0, 3).map(n => n.target.join(' '))}));
+}"""
+
+
+@pytest.mark.parametrize("edition", EDITIONS)
+@pytest.mark.parametrize("scheme", ["light", "dark"])
+def test_the_forms_and_their_verdicts_pass_axe_in_both_colour_modes(serve, visit, edition, scheme):
+    if not AXE.is_file():
+        pytest.fail(f"no axe-core at {AXE}: run `make install` (it runs `npm ci`)")
+    question = next(q for q in CHOICES if q.notebook == NUMBERS[1].notebook)
+    v = visit(serve(edition) + page_of(question), color_scheme=scheme)
+    v.page.evaluate(f"document.documentElement.dataset.theme = '{scheme}'")
+    assert v.page.evaluate("document.documentElement.dataset.theme") == scheme
+    wrong = next(o for o in question.options if question.judge(o).status == "failed")
+    v.choose(question.id, wrong)
+    v.enter(NUMBERS[1].id, repr(NUMBERS[1].expected()))
+    v.page.add_script_tag(content=AXE.read_text())
+    violations = v.page.evaluate(AXE_FORMS)
+    assert violations == [], json.dumps(violations, indent=1)  # colour contrast included
+
+
+def test_every_question_of_the_course_has_one_form_on_each_site():
+    for edition in EDITIONS:
+        root = site_of(edition)
+        if root is None:
+            pytest.fail(f"no {edition} site built")
+        for question in QUESTIONS.values():
+            text = (root / page_of(question)).read_text(encoding="utf-8")
+            assert text.count(f'data-question="{question.id}"') == 1, (edition, question.id)
