@@ -232,3 +232,51 @@ def test_the_book_loads_the_extension():
 
     config = yaml.safe_load((ROOT / "_config.yml").read_text())
     assert config["sphinx"]["local_extensions"]["checked_questions"] == "_ext"
+
+
+def _doctree(*sources):
+    from docutils import nodes
+    from docutils.utils import new_document
+
+    document = new_document("page")
+    for source in sources:
+        cell = nodes.container(classes=["cell"])
+        cell += nodes.literal_block(source, source)
+        document += cell
+    return document
+
+
+def _fake_app(name="html"):
+    from types import SimpleNamespace
+
+    return SimpleNamespace(builder=SimpleNamespace(format="html", name=name))
+
+
+def test_the_extension_puts_one_form_after_each_check_cell():
+    from docutils import nodes
+
+    ext = _extension()
+    choice, number = CHOICES[0], NUMBERS[0]
+    doctree = _doctree(f'pdlib.checks.choice("{choice.id}", {choice.id})', "x = 1",
+                       f'pdlib.checks.number("{number.id}", {number.id})')
+    ext._add_forms(_fake_app(), doctree, "page")
+    kinds = [("raw:" + n.astext().split('"')[3]) if isinstance(n, nodes.raw) else "cell"
+             for n in doctree.children]
+    assert kinds == ["cell", f"raw:{choice.id}", "cell", "cell", f"raw:{number.id}"]
+    single = _doctree(f'pdlib.checks.choice("{choice.id}", {choice.id})')
+    ext._add_forms(_fake_app("singlehtml"), single, "page")
+    assert not list(single.findall(nodes.raw))  # the PDF edition gets none
+
+
+def test_the_extension_warns_of_an_unknown_or_miskinded_question(caplog):
+    from docutils import nodes
+
+    ext = _extension()
+    doctree = _doctree('pdlib.checks.choice("no_such_question", x)',
+                       f'pdlib.checks.number("{CHOICES[0].id}", x)')
+    with caplog.at_level("WARNING"):
+        ext._add_forms(_fake_app(), doctree, "page")
+    assert not list(doctree.findall(nodes.raw))
+    text = caplog.text
+    assert "'no_such_question', which is not a question" in text
+    assert f"{CHOICES[0].id} is a choice question, checked with pdlib.checks.number" in text
