@@ -40,7 +40,7 @@ import hashlib
 import math
 
 from ..checks import QUESTIONS
-from ..checks.questions import SALT, key
+from ..checks.questions import SALT
 
 #: Places on either side of the reference's that also pass (the page stores 2 * REACH + 1).
 REACH = 1

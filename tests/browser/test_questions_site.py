@@ -200,8 +200,8 @@ def test_the_page_s_routines_are_python_s(serve, visit, edition):
     """SHA-256, the grid, :g and the verdict, in the page, against hashlib and site_keys."""
     v = visit(serve(edition) + page_of(NUMBERS[0]))
     rng = np.random.default_rng(11)
-    texts = ["", "abc", "é ✔ \u0000 x", *("q" * n for n in (54, 55, 56, 63, 64, 65, 119, 200)),
-             *("".join(map(chr, rng.integers(32, 0x2FFF, int(n)))) for n in rng.integers(0, 150, 40))]
+    texts = ["", "abc", "é ✔ \u0000 x", *("q" * n for n in (54, 55, 56, 63, 64, 65, 119, 200))]
+    texts += ["".join(map(chr, rng.integers(32, 0x2FFF, int(n)))) for n in rng.integers(0, 150, 40)]
     assert v.page.evaluate("ts => ts.map(t => pdlibSha256.hex(t))", texts) \
         == [hashlib.sha256(t.encode("utf-8")).hexdigest() for t in texts]
 
