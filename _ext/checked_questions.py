@@ -25,7 +25,6 @@ from sphinx.application import Sphinx
 from sphinx.util import logging
 
 from pdlib.checks import QUESTIONS
-from pdlib.checks.questions import SALT
 from pdlib.exercises.site_keys import payload
 
 logger = logging.getLogger(__name__)
@@ -46,7 +45,7 @@ def _cell_of(node: nodes.Node) -> nodes.Element | None:
 def form_html(question_id: str) -> str:
     """The form of the question ``question_id`` (see the module docstring)."""
     question = QUESTIONS[question_id]
-    data = dict(payload(question_id), salt=SALT)
+    data = payload(question_id)
     qid = html.escape(question_id)
     check = html.escape(json.dumps(data, ensure_ascii=False, separators=(",", ":")), quote=True)
     head = (f'<form class="checked-question" data-question="{qid}" data-check="{check}" '

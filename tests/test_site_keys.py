@@ -150,7 +150,7 @@ def test_the_payload_gives_no_answer_away(question):
         for message in question.feedback.values():
             assert message[:40] not in text
         assert f'"{right}"' in text  # as every option's label is, and nothing more
-        assert set(data) == {"kind", "id", "key", "options", "sealed"}
+        assert set(data) == {"kind", "id", "key", "options", "sealed", "salt"}
     else:
         reference = question.expected()
         readable = json.dumps({k: data[k] for k in ("passed", "failed", "unit")})
@@ -160,7 +160,7 @@ def test_the_payload_gives_no_answer_away(question):
         for hint in question.hints:
             assert hint.hint[:40] not in text
         assert set(data) == {"kind", "id", "rtol", "atol", "unit", "keys", "hints", "passed",
-                             "failed"}
+                             "failed", "salt"}
 
 
 def test_seal_opens_and_refuses_what_it_cannot_seal():
@@ -214,7 +214,7 @@ def test_the_form_s_markup(question):
     parser.feed(_extension().form_html(question.id))
     form = parser.tags[0]
     assert form[0] == "form" and form[1]["data-question"] == question.id and "hidden" in form[1]
-    assert json.loads(form[1]["data-check"]) == dict(sk.payload(question.id), salt=sk.SALT)
+    assert json.loads(form[1]["data-check"]) == sk.payload(question.id)
     assert any(a.get("role") == "status" for _, a in parser.tags)
     assert any(t == "button" and a.get("type") == "submit" for t, a in parser.tags)
     radios = [a["value"] for t, a in parser.tags if t == "input" and a.get("type") == "radio"]

@@ -237,6 +237,8 @@ def number_payload(question) -> dict:
 def payload(question_id: str) -> dict:
     """The payload of the question ``question_id`` of :data:`pdlib.checks.QUESTIONS`.
 
+    That of :func:`choice_payload` or :func:`number_payload`, with the salt the page hashes with.
+
     Raises
     ------
     KeyError
@@ -246,7 +248,8 @@ def payload(question_id: str) -> dict:
         raise KeyError(f"question_id must name a question of pdlib.checks.QUESTIONS, got "
                        f"{question_id!r}")
     question = QUESTIONS[question_id]
-    return choice_payload(question) if question.kind == "choice" else number_payload(question)
+    data = choice_payload(question) if question.kind == "choice" else number_payload(question)
+    return dict(data, salt=SALT)  # the page hashes as the checks do
 
 
 def site_verdict(data: dict, answer) -> tuple[str, str]:

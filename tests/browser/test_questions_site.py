@@ -216,7 +216,7 @@ def test_the_page_s_routines_are_python_s(serve, visit, edition):
         == [f"{x:g}" for x in values]
 
     for question in QUESTIONS.values():
-        data = dict(site_keys.payload(question.id), salt=site_keys.SALT)
+        data = site_keys.payload(question.id)
         answers = list(question.options) if question.kind == "choice" else [
             question.expected() * f for f in (1.0, 1.0007, 0.99, 3.0, -1.0)]
         got = v.page.evaluate("([d, as]) => as.map(a => pdlibQuestions.verdict(d, a))",
