@@ -16,7 +16,7 @@ NB_DIRS = $(strip $(foreach d,chapters appendix exercises,$(if $(shell find $(d)
 SOLUTIONS ?= 1
 JB_FLAGS := -W -n --keep-going
 
-.PHONY: all install student book pdf test test-py test-nb test-public test-browser serve bench clean
+.PHONY: all install student book pdf test test-py test-js test-nb test-public test-browser serve bench clean
 
 all: book
 
@@ -66,6 +66,13 @@ pdf: student
 test-py: install
 	$(BIN)/pytest --doctest-modules pdlib tests --ignore=tests/browser
 
+# The lab's numeric core (_static/pdlab/core.js) under node's own test runner, against golden
+# cases written from pdlib (_ext/lab_data.py); the constants the core reads are written first.
+test-js: install
+	$(BIN)/python _ext/lab_data.py constants _static/pdlab/constants.js
+	$(BIN)/python _ext/lab_data.py goldens _build/js/goldens.json
+	node --test tests/js/
+
 test-nb: install
 ifeq ($(NB_DIRS),)
 	@echo "test-nb: no notebooks under chapters/ or exercises/ yet; skipping nbval"
@@ -83,11 +90,12 @@ test-public: install
 test-browser: install
 	$(BIN)/pytest -rs tests/browser
 
-# Unit tests, every notebook under nbval, the public site checked for solutions, the PDF
-# edition, the strict build of the full site (left in _build/html), then that site and the PDF
-# in a browser.
+# Unit tests, the lab's core under node, every notebook under nbval, the public site checked for
+# solutions, the PDF edition, the strict build of the full site (left in _build/html), then that
+# site and the PDF in a browser.
 test: install
 	$(MAKE) test-py
+	$(MAKE) test-js
 	$(MAKE) test-nb
 	$(MAKE) test-public
 	$(MAKE) publish

@@ -79,6 +79,8 @@ sphinx:
     accessible_site: _ext
     # _ext/published_place.py: the repository and launch buttons' place, from publish.yml.
     published_place: _ext
+    # _ext/lab_data.py: writes the lab's constants from pdlib and loads its scripts in order.
+    lab_data: _ext
   config:
     # Set here rather than under html: so that Jupyter Book does not ask for a repository URL
     # in this file (it comes from publish.yml).

@@ -138,17 +138,18 @@ def test_site_check_finds_solution_text_and_passes_a_clean_site(tmp_path):
 def test_site_check_skips_the_course_s_own_scripts_only_where_unchanged(tmp_path):
     from pdlib.exercises.public import find_solutions_in_site
 
-    lab = (ROOT / "_static" / "pdlab.js").read_text()
+    lab = (ROOT / "_static" / "pdlab" / "core.js").read_text()
     assert 'return "critical"' in lab  # a line of a solution, and of the in-page lab
     site = tmp_path / "site"
-    (site / "_static").mkdir(parents=True)
-    (site / "_static" / "pdlab.js").write_text(lab)
+    (site / "_static" / "pdlab").mkdir(parents=True)
+    (site / "_static" / "pdlab" / "core.js").write_text(lab)
     assert find_solutions_in_site(site, ROOT / "exercises") == []
-    (site / "_static" / "pdlab.js").write_text(lab + "\nreturn x_d + b * v_d / k\n")  # changed: read
+    # changed: read
+    (site / "_static" / "pdlab" / "core.js").write_text(lab + "\nreturn x_d + b * v_d / k\n")
     (site / "_static" / "other.js").write_text('return "critical"')  # not the course's: read
     found = sorted((p.split("/")[-1], line) for p, line in find_solutions_in_site(site, ROOT / "exercises"))
     assert ("other.js", 'return "critical"') in found
-    assert ("pdlab.js", "return x_d + b * v_d / k") in found
+    assert ("core.js", "return x_d + b * v_d / k") in found
 
 
 # --- student versions read away from the site -------------------------------------------------

@@ -1,9 +1,9 @@
-"""The PD lab page (lab/pd_lab.md, _static/pdlab.js) in a real browser.
+"""The PD lab (lab/pd_lab.md, _static/pdlab/page.js on _static/pdlab/core.js) in a real browser.
 
-The lab's numbers are compared with pdlib's: window.pdlab.simulate against pdlib.simulate on every
-method and regime, and the stability limits and settling times against pdlib.stability and
-pdlib.settling. The widget is then driven with the keyboard and the mouse, and checked for
-accessible names, offline loading, light and dark mode, and a phone-sized viewport.
+The lab's numbers are checked against pdlib's golden cases under node (tests/js/, make test-js);
+here the widget is driven with the keyboard and the mouse, its readouts compared with pdlib, and
+it is checked for accessible names, offline loading, light and dark mode, a phone-sized viewport,
+and, on every page that has a lab, that it loads and answers its main control.
 """
 
 from __future__ import annotations
@@ -11,18 +11,16 @@ from __future__ import annotations
 import json
 import math
 import re
-import warnings
 
 import numpy as np
 import pytest
 
 import pdlib
 from pdlib.settling import steps_to_settle, time_to_within
-from pdlib.stability import is_stable, stability_limit
+from pdlib.stability import stability_limit
 
 LAB = "lab/pd_lab.html"
 TOL = 1e-9
-ZETAS = [0.0, 0.3, 1.0 - 1e-6, 1.0 - 1e-9, 1.0, 1.0 + 1e-9, 1.0 + 1e-6, 2.5, 60.0]
 
 
 @pytest.fixture
@@ -33,174 +31,9 @@ def lab(open_page):
     return page, log
 
 
-def _b_for(zeta, m, k):
-    return 2.0 * zeta * math.sqrt(k * m)
-
-
-def simulate_cases():
-    """Cases for pdlab.simulate: every method and regime, near-critical damping on both sides,
-    steps just below each stability limit, array targets and desired velocities."""
-    rng = np.random.default_rng(7)
-    cases = []
-    for method in pdlib.METHODS:
-        for zeta in ZETAS:
-            for m, k in ((1.0, 4.0), (0.3, 50.0)):
-                b = _b_for(zeta, m, k)
-                stable = bool(is_stable(method, m, k, b, 0.01))  # an unstable run: a few steps only
-                cases.append(dict(m=m, k=k, b=b, x0=1.0, v0=-0.7, dt=0.01, steps=400 if stable else 30,
-                                  method=method, x_d=0.25, v_d=0.0))
-        # no spring: a damper alone, and a free particle
-        cases.append(dict(m=2.0, k=0.0, b=1.5, x0=0.5, v0=2.0, dt=0.05, steps=200, method=method,
-                          x_d=0.0, v_d=0.3))
-        cases.append(dict(m=1.0, k=0.0, b=0.0, x0=0.5, v0=-1.0, dt=0.1, steps=50, method=method))
-        # just below the stability limit
-        for zeta in (0.0, 0.2, 1.0, 3.0):
-            limit = stability_limit(method, zeta)
-            m, k = 1.0, 9.0
-            dt = (0.999 * limit if np.isfinite(limit) else 2.0) / math.sqrt(k / m)
-            if dt > 0:
-                cases.append(dict(m=m, k=k, b=_b_for(zeta, m, k), x0=-0.4, v0=1.0, dt=dt, steps=300,
-                                  method=method, x_d=0.1, v_d=0.5))
-        # piecewise-constant targets (entry n held during step n) and a moving desired velocity
-        steps = 240
-        keys = np.repeat(rng.uniform(-1.0, 1.0, 6), steps // 6)
-        cases.append(dict(m=1.0, k=16.0, b=8.0, x0=0.0, v0=0.0, dt=0.02, steps=steps, method=method,
-                          x_d=keys.tolist(), v_d=0.0))
-        cases.append(dict(m=0.5, k=10.0, b=1.0, x0=0.2, v0=0.0, dt=0.03, steps=steps, method=method,
-                          x_d=keys.tolist(), v_d=rng.uniform(-1.0, 1.0, steps).tolist()))
-        cases.append(dict(m=1.0, k=4.0, b=4.0, x0=1.0, v0=0.0, dt=0.05, steps=100, method=method,
-                          x_d=[0.3], v_d=[-0.5]))
-        # a few steps of an unstable run: still the same numbers while they grow
-        cases.append(dict(m=1.0, k=100.0, b=0.0, x0=1.0, v0=0.0, dt=0.25, steps=40, method=method))
-    return cases
-
-
-def pdlib_run(case):
-    args = dict(case)
-    x_d, v_d = np.asarray(args.pop("x_d", 0.0)), np.asarray(args.pop("v_d", 0.0))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # the unstable cases are meant to be
-        return pdlib.simulate(**args, x_d=x_d, v_d=v_d)
-
-
 def relative_error(ours, theirs):
     ours, theirs = np.asarray(ours, dtype=float), np.asarray(theirs, dtype=float)
     return float(np.max(np.abs(ours - theirs)) / (1.0 + np.max(np.abs(theirs))))
-
-
-def test_simulate_matches_pdlib_on_every_method_and_regime(lab):
-    page, _ = lab
-    cases = simulate_cases()
-    assert len(cases) > 100
-    results = page.evaluate("cases => cases.map(c => window.pdlab.simulate(c))", cases)
-    assert len(results) == len(cases)
-    worst = 0.0
-    for case, got in zip(cases, results):
-        ref = pdlib_run(case)
-        assert len(got["t"]) == case["steps"] + 1
-        np.testing.assert_allclose(got["t"], ref.t, rtol=1e-15, atol=0)
-        err_x, err_v = relative_error(got["x"], ref.x), relative_error(got["v"], ref.v)
-        label = {k: v for k, v in case.items() if k not in ("x_d", "v_d")}
-        assert err_x <= TOL and err_v <= TOL, f"{label}: x error {err_x:.3g}, v error {err_v:.3g}"
-        worst = max(worst, err_x, err_v)
-    print(f"pdlab.simulate vs pdlib.simulate, {len(cases)} cases: worst relative difference {worst:.3g}")
-
-
-def test_stability_limits_and_settling_times_match_pdlib(lab):
-    page, _ = lab
-    zetas = ZETAS + [0.05, 0.7, 0.999, 1.001, 10.0, 1e3]
-    limits = page.evaluate(
-        "([methods, zetas]) => methods.map(m => zetas.map(z => window.pdlab.stabilityLimit(m, z)))",
-        [list(pdlib.METHODS), zetas])
-    for method, row in zip(pdlib.METHODS, limits):
-        ref = stability_limit(method, np.array(zetas))
-        for zeta, got, want in zip(zetas, row, ref):
-            if np.isinf(want):
-                assert got == math.inf, (method, zeta, got)
-            else:
-                assert abs(got - want) <= 1e-12 * want, (method, zeta, got, want)
-
-    cases = []
-    for zeta in (0.1, 0.5, 1.0 - 1e-7, 1.0, 1.0 + 1e-7, 3.0):
-        for method in pdlib.METHODS:
-            for x0, v0, v_d in ((1.0, 0.0, 0.0), (-0.5, 3.0, 0.4), (0.3, -2.0, -0.2)):
-                m, k = 1.3, 7.0
-                b = _b_for(zeta, m, k)
-                omega = math.sqrt(k / m)
-                limit = stability_limit(method, zeta)
-                for dt in (0.01, 0.1, 0.9 * limit / omega if np.isfinite(limit) else 0.5):
-                    cases.append(dict(eps=0.02, x0=x0, v0=v0, m=m, k=k, b=b, dt=dt, method=method,
-                                      x_d=0.2, v_d=v_d))
-    got = page.evaluate("""cases => cases.map(c => {
-        const {dt, method, ...exact} = c;
-        return [window.pdlab.stepsToSettle(c), window.pdlab.settlingTime(c), window.pdlab.timeToWithin(exact)];
-    })""", cases)
-    for case, (steps, seconds, exact) in zip(cases, got):
-        rest = pdlib.steady_state(case["m"], case["k"], case["b"], case["x_d"], case["v_d"])
-        common = dict(eps=case["eps"], x0=case["x0"], v0=case["v0"], m=case["m"], k=case["k"], b=case["b"])
-        want_steps = steps_to_settle(**common, dt=case["dt"], method=case["method"], x_d=rest)
-        want_time = time_to_within(**common, x_d=rest)
-        assert steps == want_steps, (case, steps, want_steps)
-        assert seconds == pytest.approx(want_steps * case["dt"], rel=1e-15)
-        assert abs(exact - want_time) <= 1e-9 * (1.0 + want_time), (case, exact, want_time)
-        if case["method"] == "exact":  # exact samples: inside the band from the first one after T on
-            assert seconds <= want_time + case["dt"] * (1 + 1e-12), (case, seconds, want_time)
-
-    # no damper, no spring, and an unstable step
-    special = [dict(eps=0.01, x0=1.0, v0=0.0, m=1.0, k=4.0, b=0.0),
-               dict(eps=0.01, x0=1.0, v0=0.5, m=2.0, k=0.0, b=3.0),
-               dict(eps=0.5, x0=1.0, v0=0.0, m=1.0, k=0.0, b=2.0)]
-    got = page.evaluate("cases => cases.map(c => window.pdlab.timeToWithin(c))", special)
-    assert got == [pytest.approx(time_to_within(**c), rel=1e-9) if np.isfinite(time_to_within(**c))
-                   else math.inf for c in special]
-    unstable = page.evaluate("window.pdlab.stepsToSettle({eps: 0.01, x0: 1, v0: 0, m: 1, k: 4, b: 1, dt: 0.3, "
-                             "method: 'explicit_euler'})")
-    assert unstable == steps_to_settle(0.01, 1.0, 0.0, 1.0, 4.0, 1.0, 0.3, "explicit_euler") == math.inf
-
-
-BAD = [
-    ("simulate", {"m": -1, "k": 1, "b": 1, "x0": 0, "v0": 0, "dt": 0.1, "steps": 10}, "m must be > 0, got -1"),
-    ("simulate", {"m": 1, "k": -2, "b": 1, "x0": 0, "v0": 0, "dt": 0.1, "steps": 10}, "k must be >= 0, got -2"),
-    ("simulate", {"m": 1, "k": 1, "b": -0.5, "x0": 0, "v0": 0, "dt": 0.1, "steps": 10}, "b must be >= 0, got -0.5"),
-    ("simulate", {"m": 1, "k": 1, "b": 1, "x0": 0, "v0": 0, "dt": 0, "steps": 10}, "dt must be > 0, got 0"),
-    ("simulate", {"m": 1, "k": 1, "b": 1, "x0": 0, "v0": 0, "dt": 0.1, "steps": 2.5},
-     "steps must be an integer >= 1, got 2.5"),
-    ("simulate", {"m": 1, "k": 1, "b": 1, "x0": 0, "v0": 0, "dt": 0.1, "steps": 0}, "steps must be >= 1, got 0"),
-    ("simulate", {"m": 1, "k": 1, "b": 1, "x0": 0, "v0": 0, "dt": 0.1, "steps": 10, "method": "euler"},
-     "method must be one of explicit_euler, semi_implicit_euler, rk4, stable_pd, exact; got 'euler'"),
-    ("simulate", {"m": 1, "k": 1, "b": 1, "x0": "1", "v0": 0, "dt": 0.1, "steps": 10},
-     "x0 must be a real number, got '1'"),
-    ("simulate", {"m": 1, "k": 1, "b": 1, "x0": 0, "v0": "NaN", "dt": 0.1, "steps": 10},
-     "v0 must be finite (no NaN or infinity), got NaN"),
-    ("simulate", {"m": 1, "k": 1, "b": 1, "x0": 0, "v0": 0, "dt": 0.1, "steps": 10, "x_d": [1, 2, 3]},
-     "x_d must be a number or an array with one entry per step (length 1 or steps=10); got length 3"),
-    ("simulate", {"m": 1, "k": 1, "b": 1, "x0": 0, "v0": 0, "dt": 0.1, "steps": 2, "v_d": [0, "Infinity"]},
-     "v_d must be finite (no NaN or infinity), got an array containing Infinity at index 1"),
-    ("simulate", {"m": 1, "k": 1, "b": 1, "x0": 0, "v0": 0, "dt": 0.1, "step": 10}, "unknown argument 'step'"),
-    ("simulate", {"m": 1, "k": 1, "b": 1, "x0": 0, "v0": 0, "dt": 0.1}, "steps is required"),
-    ("stabilityLimit", ["rk4", -1], "zeta must be >= 0, got -1"),
-    ("stabilityLimit", ["midpoint", 0.5], "method must be one of"),
-    ("stepsToSettle", {"eps": 0.01, "x0": 1, "v0": 0, "m": 1, "k": 1, "b": 0, "dt": 0.1}, "b must be > 0, got 0"),
-    ("timeToWithin", {"eps": 0, "x0": 1, "v0": 0, "m": 1, "k": 1, "b": 1}, "eps must be > 0, got 0"),
-    ("timeToWithin", {"eps": 0.1, "x0": 1, "v0": 0, "m": 1, "k": 0, "b": 1, "v_d": 1},
-     "k must be > 0 when b * v_d != 0"),
-]
-
-
-def test_invalid_input_raises_a_clear_error(lab):
-    page, _ = lab
-    got = page.evaluate("""bad => bad.map(([fn, args]) => {
-        const fix = v => v === 'NaN' ? NaN : v === 'Infinity' ? Infinity : Array.isArray(v) ? v.map(fix) : v;
-        const call = Array.isArray(args) ? args : [Object.fromEntries(Object.entries(args).map(([k, v]) =>
-            [k, fix(v)]))];
-        try { window.pdlab[fn](...call); return null; }
-        catch (e) { return [e.name, e.message]; }
-    })""", [[fn, args] for fn, args, _ in BAD])
-    for (fn, args, message), result in zip(BAD, got):
-        assert result is not None, f"{fn}({args}) did not raise"
-        name, text = result
-        assert name in ("RangeError", "TypeError"), (fn, args, name)
-        assert message in text, f"{fn}({args}): {text!r} does not say {message!r}"
 
 
 # ---- the widget ----------------------------------------------------------------------------
@@ -419,7 +252,8 @@ PRESETS = ["full", "regimes", "desired-velocity", "stability", "tracking"]
 def test_many_labs_of_every_preset_on_one_page(lab):
     page, log = lab
     # the script loaded a second time changes nothing: one copy numbers every lab
-    page.add_script_tag(url=page.evaluate("document.querySelector('script[src*=\"pdlab.js\"]').src"))
+    page_js = "document.querySelector('script[src*=\"pdlab/page.js\"]').src"
+    page.add_script_tag(url=page.evaluate(page_js))
     page.evaluate("""presets => {
         const host = document.querySelector('article');
         for (const p of presets) for (const c of ['', ' data-compact'])
@@ -505,9 +339,10 @@ def test_full_lab_switches_to_a_keyframed_target(lab):
     assert log.console_errors == []
 
 
-# ---- the labs embedded in the chapters ------------------------------------------------------
+# ---- every page with a lab: the lab page and the labs embedded in the chapters ---------------
 
 EMBEDDED = {
+    "lab/pd_lab": ("full", "Damping b"),
     "chapters/01_spring_mass": ("regimes", "Damping b"),
     "chapters/05_misconception_desired_velocity": ("desired-velocity", "Desired velocity v_d"),
     "chapters/06_discrete_simulation": ("stability", "Time step"),
