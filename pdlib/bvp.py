@@ -238,7 +238,8 @@ def _infeasible_message(x0, v0, x_d, T, eps, overshoot):
             return head + why + f", its distance |x0 - x_d| = {abs(e0):g} (at rest, for every T)"
         bound = abs(e0) * np.exp(a)
         why = (f"; moving towards x_d, it can be at most |x0 - x_d| exp(v0 T / (x0 - x_d)) = "
-               f"{bound:.6g} from x_d at T without crossing, so eps must be <= {bound:.6g}")
+               f"{bound:.6g} from x_d at T, whether or not it crosses x_d later (overshoot=True "
+               f"cannot help), so eps must be <= {bound:.6g}")
         if rho < 1.0:
             return head + why + f" (or, for this eps, T must be <= {np.log(rho) / alpha:.6g})"
         return head + why + f"; no T works while eps >= |x0 - x_d| = {abs(e0):g}"
