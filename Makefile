@@ -16,8 +16,8 @@ NB_DIRS = $(strip $(foreach d,chapters appendix exercises,$(if $(shell find $(d)
 SOLUTIONS ?= 1
 JB_FLAGS := -W -n --keep-going
 
-.PHONY: all install student book pdf test test-py test-nb test-public test-browser lint publish serve \
-	bench clean
+.PHONY: all install student book pdf test test-py test-js test-nb test-public test-browser lint \
+	publish serve bench clean
 
 all: book
 
@@ -112,6 +112,13 @@ $(PDF_FILE): $(PDF_STAMP) _ext/print_pdf.py
 test-py: install
 	$(BIN)/pytest -n 2 --dist loadgroup --doctest-modules pdlib tests --ignore=tests/browser
 
+# The lab's numeric core (_static/pdlab/core.js) under node's own test runner, against golden
+# cases written from pdlib (_ext/lab_data.py); the constants the core reads are written first.
+test-js: install
+	$(BIN)/python _ext/lab_data.py constants _static/pdlab/constants.js
+	$(BIN)/python _ext/lab_data.py goldens _build/js/goldens.json
+	node --test tests/js/
+
 test-nb: install
 ifeq ($(NB_DIRS),)
 	@echo "test-nb: no notebooks under chapters/ or exercises/ yet; skipping nbval"
@@ -132,16 +139,13 @@ test-browser: install
 lint: install
 	$(BIN)/ruff check .
 
-# Test targets that `make test` runs once this Makefile defines them (the lab's JavaScript core
-# under node, test-js, is one).
-EXTRA_TESTS := $(shell sed -n 's/^\(test-js\):.*/\1/p' $(firstword $(MAKEFILE_LIST)))
-
-# Unit tests, every notebook under nbval, the PDF edition, the public site checked for solutions
-# and published, the strict build of the full site, then the sites and the PDF in a browser.
+# Unit tests, the lab's core under node, every notebook under nbval, the PDF edition, the public
+# site checked for solutions and published, the strict build of the full site, then the sites and
+# the PDF in a browser.
 test: install
 	$(MAKE) test-py
+	$(MAKE) test-js
 	$(MAKE) test-nb
-	$(if $(EXTRA_TESTS),$(MAKE) $(EXTRA_TESTS))
 	@if [ -x "$${PDLIB_CHROMIUM:-/usr/bin/chromium}" ] || [ "$$PDLIB_REQUIRE_BROWSER" = 1 ]; then \
 	    $(MAKE) pdf; else echo "make pdf skipped: no Chromium (the browser tests skip too)"; fi
 	$(MAKE) test-public

@@ -81,6 +81,8 @@ sphinx:
     published_place: _ext
     # _ext/checked_questions.py: a form under each checked question, answered in the page.
     checked_questions: _ext
+    # _ext/lab_data.py: writes the lab's constants from pdlib and loads its scripts in order.
+    lab_data: _ext
   config:
     # Set here rather than under html: so that Jupyter Book does not ask for a repository URL
     # in this file (it comes from publish.yml).
