@@ -24,11 +24,19 @@ from pathlib import Path
 from sphinx.application import Sphinx
 
 _EDITS = [
-    (re.compile(r'(<button class="btn search-button-field search-button__button[^"]*" title="Search")'
-                r' aria-label="Search"'), r"\1"),
+    (
+        re.compile(
+            r'(<button class="btn search-button-field search-button__button[^"]*" title="Search")'
+            r' aria-label="Search"'
+        ),
+        r"\1",
+    ),
     (re.compile(r'(<i class="theme-switch [^"]*" data-mode="\w+") +title="[^"]*"'), r"\1"),
     (re.compile(r'<summary aria-label="Toggle hidden content">'), "<summary>"),
-    (re.compile(r'(<div class="citation" id="[^"]+") role="doc-biblioentry"'), r'\1 role="listitem"'),
+    (
+        re.compile(r'(<div class="citation" id="[^"]+") role="doc-biblioentry"'),
+        r'\1 role="listitem"',
+    ),
 ]
 
 

@@ -48,22 +48,30 @@ def form_html(question_id: str) -> str:
     data = payload(question_id)
     qid = html.escape(question_id)
     check = html.escape(json.dumps(data, ensure_ascii=False, separators=(",", ":")), quote=True)
-    head = (f'<form class="checked-question" data-question="{qid}" data-check="{check}" '
-            f'novalidate hidden>')
+    head = (
+        f'<form class="checked-question" data-question="{qid}" data-check="{check}" '
+        f"novalidate hidden>"
+    )
     button = '<button type="submit" class="checked-question-check">Check</button>'
     status = '<p class="checked-question-result" role="status"></p>'
     if question.kind == "choice":
         options = "".join(
             f'<label class="checked-question-option"><input type="radio" name="cq-{qid}" '
-            f'value="{html.escape(o)}"> ({html.escape(o)})</label>' for o in question.options)
-        body = (f'<fieldset><legend>Check your answer in the page: choose one option.</legend>'
-                f'<div class="checked-question-options">{options}</div></fieldset>')
+            f'value="{html.escape(o)}"> ({html.escape(o)})</label>'
+            for o in question.options
+        )
+        body = (
+            f"<fieldset><legend>Check your answer in the page: choose one option.</legend>"
+            f'<div class="checked-question-options">{options}</div></fieldset>'
+        )
     else:
         unit = f" (in {html.escape(question.unit)})" if question.unit else ""
-        body = (f'<label for="cq-{qid}-value">Check your answer in the page, a number{unit}:'
-                f'</label> <input id="cq-{qid}-value" class="checked-question-value" type="text" '
-                f'inputmode="decimal" autocomplete="off" spellcheck="false">')
-    return f"{head}{body}<div class=\"checked-question-actions\">{button}</div>{status}</form>"
+        body = (
+            f'<label for="cq-{qid}-value">Check your answer in the page, a number{unit}:'
+            f'</label> <input id="cq-{qid}-value" class="checked-question-value" type="text" '
+            f'inputmode="decimal" autocomplete="off" spellcheck="false">'
+        )
+    return f'{head}{body}<div class="checked-question-actions">{button}</div>{status}</form>'
 
 
 def _add_forms(app: Sphinx, doctree: nodes.document, docname: str) -> None:
@@ -74,19 +82,26 @@ def _add_forms(app: Sphinx, doctree: nodes.document, docname: str) -> None:
         for kind, question_id in CHECK_CALL.findall(block.astext()):
             question = QUESTIONS.get(question_id)
             if question is None:
-                logger.warning(f"check cell names {question_id!r}, which is not a question of "
-                               f"pdlib.checks.QUESTIONS", location=block)
+                logger.warning(
+                    f"check cell names {question_id!r}, which is not a question of "
+                    f"pdlib.checks.QUESTIONS",
+                    location=block,
+                )
                 continue
             if question.kind != kind:
-                logger.warning(f"{question_id} is a {question.kind} question, checked with "
-                               f"pdlib.checks.{kind}", location=block)
+                logger.warning(
+                    f"{question_id} is a {question.kind} question, checked with "
+                    f"pdlib.checks.{kind}",
+                    location=block,
+                )
                 continue
             cell = _cell_of(block)
             if cell is None or question_id in seen:
                 continue  # a call quoted in prose, or a second check of the same question
             seen.add(question_id)
-            cell.parent.insert(cell.parent.index(cell) + 1,
-                               nodes.raw("", form_html(question_id), format="html"))
+            cell.parent.insert(
+                cell.parent.index(cell) + 1, nodes.raw("", form_html(question_id), format="html")
+            )
 
 
 def setup(app: Sphinx):

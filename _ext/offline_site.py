@@ -27,14 +27,22 @@ logger = logging.getLogger(__name__)
 # Remote resources a browser would *load* (not merely link to).
 _REMOTE_LOADS = [
     re.compile(r"<script\b[^>]*\bsrc\s*=\s*[\"']?(?:https?:)?//", re.I),
-    re.compile(r"<link\b(?=[^>]*\brel\s*=\s*[\"']?(?:stylesheet|preload|modulepreload|icon))"
-               r"[^>]*\bhref\s*=\s*[\"']?(?:https?:)?//", re.I),
-    re.compile(r"<(?:img|iframe|audio|video|source|embed)\b[^>]*\bsrc\s*=\s*[\"']?(?:https?:)?//", re.I),
+    re.compile(
+        r"<link\b(?=[^>]*\brel\s*=\s*[\"']?(?:stylesheet|preload|modulepreload|icon))"
+        r"[^>]*\bhref\s*=\s*[\"']?(?:https?:)?//",
+        re.I,
+    ),
+    re.compile(
+        r"<(?:img|iframe|audio|video|source|embed)\b[^>]*\bsrc\s*=\s*[\"']?(?:https?:)?//", re.I
+    ),
     re.compile(r"@import\s+(?:url\()?\s*[\"']?(?:https?:)?//", re.I),
     re.compile(r"url\(\s*[\"']?(?:https?:)?//", re.I),
     # Well-known CDNs mentioned anywhere (e.g. in inline loader scripts).
-    re.compile(r"\b(?:cdn\.jsdelivr\.net|unpkg\.com|cdnjs\.cloudflare\.com|"
-               r"fonts\.googleapis\.com|fonts\.gstatic\.com|ajax\.googleapis\.com)\b", re.I),
+    re.compile(
+        r"\b(?:cdn\.jsdelivr\.net|unpkg\.com|cdnjs\.cloudflare\.com|"
+        r"fonts\.googleapis\.com|fonts\.gstatic\.com|ajax\.googleapis\.com)\b",
+        re.I,
+    ),
 ]
 
 
@@ -64,7 +72,7 @@ def _audit_html(app: Sphinx, exc: Exception | None) -> None:
                 if line in reported:
                     continue
                 reported.add(line)
-                snippet = text[match.start(): match.start() + 120].splitlines()[0]
+                snippet = text[match.start() : match.start() + 120].splitlines()[0]
                 logger.warning(
                     "page loads a remote resource (the book must work offline): %s",
                     snippet,

@@ -18,8 +18,13 @@ TARGETS = {"cold": 120.0, "warm": 10.0, "one chapter touched": 30.0}
 
 def _make_book() -> float:
     start = time.perf_counter()
-    subprocess.run(["make", "--no-print-directory", "book"], cwd=ROOT, check=True,
-                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run(
+        ["make", "--no-print-directory", "book"],
+        cwd=ROOT,
+        check=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     return time.perf_counter() - start
 
 
@@ -31,8 +36,10 @@ def run() -> dict:
     times["one chapter touched"] = _make_book()
     for name, seconds in times.items():
         target = TARGETS[name]
-        print(f"make book, {name}: {seconds:.1f} s (target <= {target:g} s: "
-              f"{'met' if seconds <= target else 'NOT met'})")
+        print(
+            f"make book, {name}: {seconds:.1f} s (target <= {target:g} s: "
+            f"{'met' if seconds <= target else 'NOT met'})"
+        )
     return times
 
 

@@ -17,12 +17,23 @@ The top level re-exports what the chapters use most; the modules hold the rest:
 - :mod:`pdlib.figures`: one function per figure of the paper.
 """
 
-from . import (analytic, arm, bvp, integrators, keyframes, lambertw, model, settling, stability, steps,
-               tracking)
+from . import (
+    analytic,
+    arm,
+    bvp,
+    integrators,
+    keyframes,
+    lambertw,
+    model,
+    settling,
+    stability,
+    steps,
+    tracking,
+)
 from .analytic import response
+from .bvp import arrival_gains, arrival_gains_with_velocity, reachable_end_velocities
 from .integrators import METHODS, Trajectory, simulate
 from .model import critical_damping, damping_ratio, natural_frequency, regime, steady_state
-from .bvp import arrival_gains, arrival_gains_with_velocity, reachable_end_velocities
 from .settling import time_to_within
 from .stability import stability_limit
 from .tracking import ReferenceMotion, track

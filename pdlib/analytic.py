@@ -110,7 +110,9 @@ def _flow(t, m, k, md):
         # |q| <= 1, or any q < 0: e^{sigma t} times bounded C and S
         root = np.sqrt(np.abs(q))
         c = np.where(q >= 0, np.cosh(np.minimum(root, 1.0)), np.cos(root))
-        sinc_h = np.where(root > 0, np.sinh(np.minimum(root, 1.0)) / np.where(root > 0, root, 1.0), 1.0)
+        sinc_h = np.where(
+            root > 0, np.sinh(np.minimum(root, 1.0)) / np.where(root > 0, root, 1.0), 1.0
+        )
         s_over_t = np.where(q >= 0, sinc_h, np.sinc(root / np.pi))
         e = np.exp(sigma * t)
         es, s = e * c, e * s_over_t * t  # e^{sigma t} C and e^{sigma t} S
@@ -209,7 +211,7 @@ def forced(t, m, k, b):
 
 
 def _forced(t, m, k, b, md, p00):
-    """:func:`forced` on broadcast float arrays, given the :func:`modes` and :math:`\\Phi_{00}(t)`."""
+    """:func:`forced` on broadcast float arrays, given :func:`modes` and :math:`\\Phi_{00}(t)`."""
     alpha, w2 = b / m, k / m
     q = md.d2 * t * t
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -233,7 +235,7 @@ def _forced(t, m, k, b, md, p00):
 
 
 def response_unchecked(t, x0, v0, m, k, b, x_d, v_d):
-    """:func:`response` on broadcast float arrays; arguments are trusted: validated by the caller."""
+    """:func:`response` on broadcast float arrays; the arguments are trusted (caller-validated)."""
     t, m, k, b = _arrays(t, m, k, b)
     md = modes(m, k, b)
     p00, p01, p10, p11 = _flow(t, m, k, md)

@@ -143,8 +143,9 @@ def simulate_unchecked(m, k, b, x0, v0, dt, steps, method, x_d, v_d):
 
     unstable = ~is_stable_unchecked(method, m, k, b, dt)
     if unstable.any():
-        warnings.warn(instability_message(method, m, k, b, dt, unstable),
-                      RuntimeWarning, stacklevel=3)
+        warnings.warn(
+            instability_message(method, m, k, b, dt, unstable), RuntimeWarning, stacklevel=3
+        )
 
     c = update_coefficients(method, m, k, b, dt)
     if xd_moves or vd_moves:
@@ -188,6 +189,18 @@ def _run(coef, x0, v0, drive_x, drive_v, moving, steps):
     return x, v
 
 
-__all__ = ["STEPS", "METHODS", "check_method", "UpdateCoefficients", "update_coefficients",
-           "explicit_euler_step", "semi_implicit_euler_step", "rk4_step", "stable_pd_step",
-           "exact_step", "Trajectory", "simulate", "simulate_unchecked"]
+__all__ = [
+    "STEPS",
+    "METHODS",
+    "check_method",
+    "UpdateCoefficients",
+    "update_coefficients",
+    "explicit_euler_step",
+    "semi_implicit_euler_step",
+    "rk4_step",
+    "stable_pd_step",
+    "exact_step",
+    "Trajectory",
+    "simulate",
+    "simulate_unchecked",
+]

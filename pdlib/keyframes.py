@@ -72,14 +72,18 @@ def keyframe_chain(times, positions, v0=0.0, m=1.0, *, beyond=0.25) -> KeyframeC
     times = _validate.real_array("times", times)
     positions = _validate.real_array("positions", positions)
     if times.ndim != 1 or times.size < 2 or positions.shape != times.shape:
-        raise ValueError("times and positions must be 1-D arrays of one length >= 2, got shapes "
-                         f"{times.shape} and {positions.shape}")
+        raise ValueError(
+            "times and positions must be 1-D arrays of one length >= 2, got shapes "
+            f"{times.shape} and {positions.shape}"
+        )
     T, travel = np.diff(times), np.diff(positions)
     if np.any(T <= 0) or np.any(travel == 0):
         i = int(np.argmax((T <= 0) | (travel == 0)))
-        raise ValueError("times must increase and positions change from each keyframe to the "
-                         f"next; keyframes {i} and {i + 1} are at times {times[i]:g} and "
-                         f"{times[i + 1]:g}, positions {positions[i]:g} and {positions[i + 1]:g}")
+        raise ValueError(
+            "times must increase and positions change from each keyframe to the "
+            f"next; keyframes {i} and {i + 1} are at times {times[i]:g} and "
+            f"{times[i + 1]:g}, positions {positions[i]:g} and {positions[i + 1]:g}"
+        )
     v0, m = _validate.real_scalar("v0", v0), _validate.positive_scalar("m", m)
     beyond = _validate.positive_scalar("beyond", beyond)
     s = positions[1:] + beyond * travel

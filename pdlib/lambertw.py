@@ -52,12 +52,19 @@ BRANCH_POINT = -_INV_E_HI
 
 #: Coefficients of y = 1 + sum_n a_n s^n solving y - 1 - ln y = s^2 / 2 (s = +sqrt(2q) on
 #: W_{-1}, -sqrt(2q) on W_0); derived with sympy in tests/test_lambertw.py.
-_SERIES_S = (1.0, 1.0 / 3.0, 1.0 / 36.0, -1.0 / 270.0, 1.0 / 4320.0, 1.0 / 17010.0,
-             -139.0 / 5443200.0, 1.0 / 204120.0)
+_SERIES_S = (
+    1.0,
+    1.0 / 3.0,
+    1.0 / 36.0,
+    -1.0 / 270.0,
+    1.0 / 4320.0,
+    1.0 / 17010.0,
+    -139.0 / 5443200.0,
+    1.0 / 204120.0,
+)
 
 #: Coefficients n^(n-1) / n! of -W_0(-t) = sum_n c_n t^n (n = 1..8).
-_SERIES_T = (1.0, 1.0, 1.5, 8.0 / 3.0, 125.0 / 24.0, 54.0 / 5.0, 16807.0 / 720.0,
-             16384.0 / 315.0)
+_SERIES_T = (1.0, 1.0, 1.5, 8.0 / 3.0, 125.0 / 24.0, 54.0 / 5.0, 16807.0 / 720.0, 16384.0 / 315.0)
 
 #: Barry et al.'s (2000) starting value for W_{-1}, relative error below 2.6e-4.
 _M1, _M2, _M3 = 0.3361, -0.0042, -0.0201
@@ -89,12 +96,14 @@ def _halley(y, residual, lower, d=None, den=None):
 
 def _flat(func):
     """Run an array kernel on a 1-d view of its first argument (in-place steps need arrays)."""
+
     def wrapper(q, *args, **kw):
         q = np.asarray(q, dtype=float)
         t = kw.get("t")
         if t is not None:
             kw["t"] = np.asarray(t, dtype=float).reshape(-1)
         return func(q.reshape(-1), *args, **kw).reshape(q.shape)
+
     wrapper.__doc__, wrapper.__name__ = func.__doc__, func.__name__
     return wrapper
 
@@ -250,8 +259,10 @@ def lambertw(z, branch=0):
     branch = _check_branch(branch)
     z = _validate.real_array("z", z)
     if np.any(z < BRANCH_POINT):
-        raise ValueError(f"z must be >= -1/e = {BRANCH_POINT!r} for a real W, got "
-                         f"{_validate.describe(z, z < BRANCH_POINT)}")
+        raise ValueError(
+            f"z must be >= -1/e = {BRANCH_POINT!r} for a real W, got "
+            f"{_validate.describe(z, z < BRANCH_POINT)}"
+        )
     if branch == -1 and np.any(z >= 0):
         raise ValueError(f"z must be < 0 on branch -1, got {_validate.describe(z, z >= 0)}")
     if branch == -1:
@@ -297,4 +308,3 @@ def lambertw_negexp(q, branch=-1):
     q = _validate.nonnegative("q", q)
     y = _y_lower(q) if branch == -1 else y_upper_unchecked(q)
     return _validate.unwrap(-y)
-

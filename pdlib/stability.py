@@ -38,14 +38,23 @@ def _rk4_limit_poly(z):
     stability limit is the root of this polynomial (derived in the discrete-simulation chapter,
     where it is also shown to be negative at ``u = 2`` and positive at ``u = 3``).
     """
-    return [np.ones_like(z), -8.0 * z, 48.0 * z**2 - 8.0, -192.0 * z**3 + 48.0 * z,
-            384.0 * z**4, -768.0 * z**3, 1152.0 * z**2, -1152.0 * z]
+    return [
+        np.ones_like(z),
+        -8.0 * z,
+        48.0 * z**2 - 8.0,
+        -192.0 * z**3 + 48.0 * z,
+        384.0 * z**4,
+        -768.0 * z**3,
+        1152.0 * z**2,
+        -1152.0 * z,
+    ]
 
 
 #: RK4's stability function is R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24; on the negative real axis
 #: it reaches 1 again at the real root of z^3 + 4 z^2 + 12 z + 24 (R(z) = 1 with z != 0).
-_RK4_REAL_EDGE = float(-min(r.real for r in np.roots([1.0, 4.0, 12.0, 24.0])
-                            if abs(r.imag) < 1e-12))
+_RK4_REAL_EDGE = float(
+    -min(r.real for r in np.roots([1.0, 4.0, 12.0, 24.0]) if abs(r.imag) < 1e-12)
+)
 
 
 def _matrix(c):
@@ -174,8 +183,11 @@ def _bounded(mat):
     tr, det = _trace_det(mat)
     disc = tr * tr / 4.0 - det
     rho = _radius(mat)
-    scalar = (np.abs(mat[..., 0, 1]) <= RADIUS_TOL) & (np.abs(mat[..., 1, 0]) <= RADIUS_TOL) & (
-        np.abs(mat[..., 0, 0] - mat[..., 1, 1]) <= RADIUS_TOL)
+    scalar = (
+        (np.abs(mat[..., 0, 1]) <= RADIUS_TOL)
+        & (np.abs(mat[..., 1, 0]) <= RADIUS_TOL)
+        & (np.abs(mat[..., 0, 0] - mat[..., 1, 1]) <= RADIUS_TOL)
+    )
     on_circle = np.abs(rho - 1.0) <= RADIUS_TOL
     distinct = np.abs(disc) > RADIUS_TOL
     return (rho < 1.0 - RADIUS_TOL) | (on_circle & (distinct | scalar))
@@ -225,7 +237,9 @@ def _limit(method, zeta):
     """
     zeta = np.asarray(zeta, dtype=float)
     if method == "explicit_euler":
-        return np.where(zeta <= 1.0, 2.0 * zeta, 2.0 * (zeta - np.sqrt(np.maximum(zeta**2 - 1.0, 0))))
+        return np.where(
+            zeta <= 1.0, 2.0 * zeta, 2.0 * (zeta - np.sqrt(np.maximum(zeta**2 - 1.0, 0)))
+        )
     if method == "semi_implicit_euler":
         return 2.0 / (np.sqrt(zeta**2 + 1.0) + zeta)
     if method == "stable_pd":
@@ -256,11 +270,13 @@ def numeric_limit(method, zeta, u_max=64.0, grid=4096, iterations=60):
     finite = first >= 0
     out = np.full(z.shape, np.inf)
     if finite.any():
+
         def excess(u, zz):
             return _radius(_dimensionless(method, u, zz)) - (1.0 + RADIUS_TOL)
 
-        res = elementwise.find_root(excess, (lo[finite], hi[finite]), args=(z[finite],),
-                                    maxiter=iterations)
+        res = elementwise.find_root(
+            excess, (lo[finite], hi[finite]), args=(z[finite],), maxiter=iterations
+        )
         out[finite] = res.x
     return _validate.unwrap(out.reshape(zeta.shape))
 
@@ -502,7 +518,22 @@ def instability_message(method, m, k, b, dt, unstable):
     )
 
 
-__all__ = ["METHODS", "RADIUS_TOL", "is_stable_unchecked", "update_matrix", "spectral_radius", "dimensionless_matrix",
-           "dimensionless_radius", "stable_region", "stability_limit", "numeric_limit",
-           "max_stiffness", "max_time_step", "stable_pd_max_stiffness", "EffectiveOscillator", "effective_damping",
-           "is_stable", "instability_message"]
+__all__ = [
+    "METHODS",
+    "RADIUS_TOL",
+    "is_stable_unchecked",
+    "update_matrix",
+    "spectral_radius",
+    "dimensionless_matrix",
+    "dimensionless_radius",
+    "stable_region",
+    "stability_limit",
+    "numeric_limit",
+    "max_stiffness",
+    "max_time_step",
+    "stable_pd_max_stiffness",
+    "EffectiveOscillator",
+    "effective_damping",
+    "is_stable",
+    "instability_message",
+]

@@ -1,8 +1,9 @@
 """The one-step maps of the PD-controlled particle.
 
-Each method is written once, as the one-step map of :math:`m\\ddot x = -k(x - x_d) - b(\\dot x - v_d)`
-with the target held constant over the step (:data:`STEPS`). Every such map is linear in
-``(x, v, x_d, v_d)``, so :func:`update_coefficients` reads its matrix off by applying the step
+Each method is written once, as the one-step map of
+:math:`m\\ddot x = -k(x - x_d) - b(\\dot x - v_d)` with the target held constant over the step
+(:data:`STEPS`). Every such map is linear in ``(x, v, x_d, v_d)``, so
+:func:`update_coefficients` reads its matrix off by applying the step
 to unit vectors: :mod:`pdlib.integrators` advances batches of particles with those coefficients
 and :mod:`pdlib.stability` derives each method's stability from them.
 
@@ -40,6 +41,7 @@ def semi_implicit_euler_step(x, v, h, m, k, b, x_d=0.0, v_d=0.0):
 
 def rk4_step(x, v, h, m, k, b, x_d=0.0, v_d=0.0):
     """Classical fourth-order Runge-Kutta with the target held over the step."""
+
     def f(xs, vs):
         return vs, _accel(xs, vs, m, k, b, x_d, v_d)
 
@@ -130,6 +132,15 @@ def update_coefficients(method, m, k, b, dt) -> UpdateCoefficients:
     return UpdateCoefficients(xx, xv, vx, vv, x_xd, x_vd, v_xd, v_vd)
 
 
-__all__ = ["STEPS", "METHODS", "check_method", "UpdateCoefficients", "update_coefficients",
-           "explicit_euler_step", "semi_implicit_euler_step", "rk4_step", "stable_pd_step",
-           "exact_step"]
+__all__ = [
+    "STEPS",
+    "METHODS",
+    "check_method",
+    "UpdateCoefficients",
+    "update_coefficients",
+    "explicit_euler_step",
+    "semi_implicit_euler_step",
+    "rk4_step",
+    "stable_pd_step",
+    "exact_step",
+]

@@ -21,7 +21,6 @@ from pdlib import arm as pa
 from pdlib.arm.dynamics import _numeric
 from pdlib.tracking import ReferenceMotion
 
-
 # ------------------------------------------------------------------------------------------
 # independent references: planar kinematics, energies and Newton-Euler
 # ------------------------------------------------------------------------------------------
@@ -51,7 +50,9 @@ def kinematic_energy(arm, q, qd):
     w1, w2 = qd[..., 0], qd[..., 0] + qd[..., 1]
     v1 = c1 * w1[..., None] * _n(th1)
     v2 = arm.l1 * w1[..., None] * _n(th1) + c2 * w2[..., None] * _n(th2)
-    kinetic = 0.5 * (arm.m1 * np.sum(v1**2, -1) + arm.m2 * np.sum(v2**2, -1) + i1 * w1**2 + i2 * w2**2)
+    kinetic = 0.5 * (
+        arm.m1 * np.sum(v1**2, -1) + arm.m2 * np.sum(v2**2, -1) + i1 * w1**2 + i2 * w2**2
+    )
     y1 = c1 * np.sin(th1)
     y2 = arm.l1 * np.sin(th1) + c2 * np.sin(th2)
     potential = arm.g * (arm.m1 * y1 + arm.m2 * y2)
@@ -73,8 +74,12 @@ def newton_euler(arm, q, qd, qdd):
     # lower link, moments about the elbow: the elbow motor alone turns it
     tau2 = i2 * a2 + _cross(r_c2 - r_e, arm.m2 * (acc_c2 - gravity))
     # both links, moments about the fixed shoulder: the elbow torques are internal
-    tau1 = (i1 * a1 + _cross(r_c1, arm.m1 * (acc_c1 - gravity))
-            + i2 * a2 + _cross(r_c2, arm.m2 * (acc_c2 - gravity)))
+    tau1 = (
+        i1 * a1
+        + _cross(r_c1, arm.m1 * (acc_c1 - gravity))
+        + i2 * a2
+        + _cross(r_c2, arm.m2 * (acc_c2 - gravity))
+    )
     return np.stack([tau1, tau2], -1)
 
 
@@ -105,10 +110,19 @@ HUMAN = pa.TwoLinkArm(m1=2.0, m2=1.5, l1=0.3, l2=0.35, links="rod", g=9.81)
 def ivp(arm, controller, q0, qd0, t_eval, rtol=1e-11, atol=1e-12):
     def rhs(t, s):
         q, qd = s[:2], s[2:]
-        return np.concatenate([qd, arm.forward_dynamics_unchecked(q, qd, controller(t, q, qd))])  # M^-1 (tau - C qd - G)
+        return np.concatenate(
+            [qd, arm.forward_dynamics_unchecked(q, qd, controller(t, q, qd))]
+        )  # M^-1 (tau - C qd - G)
 
-    sol = solve_ivp(rhs, (t_eval[0], t_eval[-1]), np.r_[q0, qd0], t_eval=t_eval, method="DOP853",
-                    rtol=rtol, atol=atol)
+    sol = solve_ivp(
+        rhs,
+        (t_eval[0], t_eval[-1]),
+        np.r_[q0, qd0],
+        t_eval=t_eval,
+        method="DOP853",
+        rtol=rtol,
+        atol=atol,
+    )
     assert sol.success
     return sol.y[:2].T, sol.y[2:].T
 
@@ -156,7 +170,9 @@ def test_energies_match_the_links_kinematics(arm):
     q, qd, _ = random_states(rng, 300)
     kinetic, potential = kinematic_energy(arm, q, qd)
     m = arm.mass_matrix(q)
-    np.testing.assert_allclose(0.5 * np.einsum("ni,nij,nj->n", qd, m, qd), kinetic, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        0.5 * np.einsum("ni,nij,nj->n", qd, m, qd), kinetic, rtol=1e-12, atol=1e-12
+    )
     np.testing.assert_allclose(arm.kinetic_energy(q, qd), kinetic, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(arm.potential_energy(q), potential, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(arm.energy(q, qd), kinetic + potential, rtol=1e-12, atol=1e-12)
@@ -167,9 +183,17 @@ def test_gravity_torque_is_the_gradient_of_the_potential(arm):
     rng = np.random.default_rng(2)
     q = rng.uniform(-np.pi, np.pi, (200, 2))
     h = 1e-6
-    grad = np.stack([
-        (kinematic_energy(arm, q + h * e, 0 * q)[1] - kinematic_energy(arm, q - h * e, 0 * q)[1]) / (2 * h)
-        for e in np.eye(2)], -1)
+    grad = np.stack(
+        [
+            (
+                kinematic_energy(arm, q + h * e, 0 * q)[1]
+                - kinematic_energy(arm, q - h * e, 0 * q)[1]
+            )
+            / (2 * h)
+            for e in np.eye(2)
+        ],
+        -1,
+    )
     np.testing.assert_allclose(arm.gravity_torque(q), grad, rtol=1e-7, atol=1e-8 * (1 + arm.g))
 
 
@@ -190,7 +214,9 @@ def test_newton_euler_reference_rejects_a_wrong_model():
     rng = np.random.default_rng(5)
     q, qd, qdd = random_states(rng, 50)
     point_like = dataclasses.replace(arm, links="point")  # same masses, all at the link ends
-    assert np.abs(point_like.inverse_dynamics(q, qd, qdd) - newton_euler(arm, q, qd, qdd)).max() > 1.0
+    assert (
+        np.abs(point_like.inverse_dynamics(q, qd, qdd) - newton_euler(arm, q, qd, qdd)).max() > 1.0
+    )
 
 
 @pytest.mark.parametrize("arm", ARMS[:6], ids=ARM_IDS[:6])
@@ -198,22 +224,30 @@ def test_coriolis_matrix_factorisation(arm):
     rng = np.random.default_rng(6)
     q, qd, _ = random_states(rng, 100)
     c = arm.coriolis_matrix(q, qd)
-    np.testing.assert_allclose(np.einsum("nij,nj->ni", c, qd) + arm.gravity_torque(q),
-                               arm.bias(q, qd), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        np.einsum("nij,nj->ni", c, qd) + arm.gravity_torque(q),
+        arm.bias(q, qd),
+        rtol=1e-12,
+        atol=1e-12,
+    )
     h = 1e-6
     m_dot = (arm.mass_matrix(q + h * qd) - arm.mass_matrix(q - h * qd)) / (2 * h)
     skew = m_dot - 2 * c
-    np.testing.assert_allclose(skew, -np.swapaxes(skew, -1, -2), atol=1e-7 * (1 + np.abs(m_dot).max()))
+    np.testing.assert_allclose(
+        skew, -np.swapaxes(skew, -1, -2), atol=1e-7 * (1 + np.abs(m_dot).max())
+    )
 
 
 def test_joint_positions_follow_the_links():
     q = np.array([[0.0, 0.0], [np.pi / 2, -np.pi / 2], [-np.pi / 2, 0.0]])
     pts = HUMAN.joint_positions(q)
-    expected = np.array([
-        [[0, 0], [0.3, 0], [0.65, 0]],
-        [[0, 0], [0, 0.3], [0.35, 0.3]],
-        [[0, 0], [0, -0.3], [0, -0.65]],
-    ])
+    expected = np.array(
+        [
+            [[0, 0], [0.3, 0], [0.65, 0]],
+            [[0, 0], [0, 0.3], [0.35, 0.3]],
+            [[0, 0], [0, -0.3], [0, -0.65]],
+        ]
+    )
     np.testing.assert_allclose(pts, expected, atol=1e-15)
 
 
@@ -298,6 +332,7 @@ def test_convergence_orders_against_solve_ivp():
         for dt, every in ((4e-3, 2), (2e-3, 1)):
             run = pa.simulate(HUMAN, controller, q0, qd0, dt, 1000 // every // 2, method=method)
             errors[method, dt] = np.abs(run.q - q_ref[::every]).max()
+
     def order(method):
         return np.log2(errors[method, 4e-3] / errors[method, 2e-3])
 
@@ -355,8 +390,14 @@ def test_computed_torque_with_a_wrong_model_leaves_the_1d_curve():
     wrong = dataclasses.replace(HUMAN, m2=1.2 * HUMAN.m2)
     e0 = np.deg2rad([10.0, -15.0])
     kp, kd = np.full(2, 100.0), np.full(2, 20.0)
-    run = pa.simulate(HUMAN, pa.computed_torque(wrong, ref, kp, kd), ref.position(0.0) - e0,
-                      np.zeros(2), 2e-3, 750)
+    run = pa.simulate(
+        HUMAN,
+        pa.computed_torque(wrong, ref, kp, kd),
+        ref.position(0.0) - e0,
+        np.zeros(2),
+        2e-3,
+        750,
+    )
     err = pa.tracking_error(ref, run.t, run.q)
     assert np.abs(err - _one_d(run.t, e0, np.zeros(2), kp, kd)).max() > np.deg2rad(0.5)
 
@@ -365,11 +406,15 @@ def test_independent_pd_sags_to_the_static_equilibrium():
     pose = np.deg2rad([10.0, 40.0])
     kp, kd = _gains(HUMAN, pose)
     run = pa.simulate(HUMAN, pa.independent_pd(pose, kp, kd), pose, [0, 0], 2e-3, 1500)
-    rest = fsolve(lambda q: kp * (pose - q) - newton_euler(HUMAN, q, 0 * q, 0 * q), pose, xtol=1e-13)
+    rest = fsolve(
+        lambda q: kp * (pose - q) - newton_euler(HUMAN, q, 0 * q, 0 * q), pose, xtol=1e-13
+    )
     np.testing.assert_allclose(run.q[-1], rest, atol=1e-5)
     assert np.all(pose - rest > np.deg2rad(10.0))  # both joints droop by more than 10 degrees
     start = pose + np.deg2rad([-15.0, -20.0])  # released off the pose, so it has to get there
-    held = pa.simulate(HUMAN, pa.gravity_compensated_pd(HUMAN, pose, kp, kd), start, [0, 0], 2e-3, 1500)
+    held = pa.simulate(
+        HUMAN, pa.gravity_compensated_pd(HUMAN, pose, kp, kd), start, [0, 0], 2e-3, 1500
+    )
     off = np.abs(held.q - pose).max(axis=1)
     assert off[0] > np.deg2rad(15.0)
     assert np.all(off[1000:] < 1e-4)  # within 1e-4 rad after 2 s, and it stays there
@@ -378,8 +423,9 @@ def test_independent_pd_sags_to_the_static_equilibrium():
 
 def test_independent_joints_disturb_each_other_and_computed_torque_decouples_them():
     flat = dataclasses.replace(HUMAN, g=0.0)
-    swing = ReferenceMotion([0.0, 0.5, 1.0], np.deg2rad([[-30, 60], [40, 60], [-30, 60]]),
-                            bc_type="clamped")
+    swing = ReferenceMotion(
+        [0.0, 0.5, 1.0], np.deg2rad([[-30, 60], [40, 60], [-30, 60]]), bc_type="clamped"
+    )
     q0 = swing.position(0.0)
     kp, kd = _gains(flat, q0)
     pd = pa.simulate(flat, pa.independent_pd(swing, kp, kd), q0, [0, 0], 2e-3, 500)
@@ -394,12 +440,19 @@ def test_controller_formulas():
     t = 0.7
     q_d, qd_d, qdd_d = ref.position(t), ref.velocity(t), ref.acceleration(t)
     kp, kd = np.array([30.0, 5.0]), np.array([4.0, 1.0])
-    np.testing.assert_allclose(pa.independent_pd(ref, kp, kd)(t, q, qd), kp * (q_d - q) + kd * (qd_d - qd))
-    np.testing.assert_allclose(pa.gravity_compensated_pd(HUMAN, ref, kp, kd)(t, q, qd),
-                               kp * (q_d - q) + kd * (qd_d - qd) + newton_euler(HUMAN, q, 0 * q, 0 * q))
+    np.testing.assert_allclose(
+        pa.independent_pd(ref, kp, kd)(t, q, qd), kp * (q_d - q) + kd * (qd_d - qd)
+    )
+    np.testing.assert_allclose(
+        pa.gravity_compensated_pd(HUMAN, ref, kp, kd)(t, q, qd),
+        kp * (q_d - q) + kd * (qd_d - qd) + newton_euler(HUMAN, q, 0 * q, 0 * q),
+    )
     accel = qdd_d + kp * (q_d - q) + kd * (qd_d - qd)
-    np.testing.assert_allclose(pa.computed_torque(HUMAN, ref, kp, kd)(t, q, qd),
-                               newton_euler(HUMAN, q, qd, accel), atol=1e-12)
+    np.testing.assert_allclose(
+        pa.computed_torque(HUMAN, ref, kp, kd)(t, q, qd),
+        newton_euler(HUMAN, q, qd, accel),
+        atol=1e-12,
+    )
 
 
 def test_references_agree():
@@ -417,14 +470,17 @@ def test_references_agree():
 # ------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    ({"m1": 0.0}, "m1 must be > 0"),
-    ({"l2": -1.0}, "l2 must be > 0"),
-    ({"g": -9.81}, "g must be >= 0"),
-    ({"m2": [1.0, 2.0]}, "m2 must be a scalar"),
-    ({"l1": np.nan}, "l1 must be finite"),
-    ({"links": "beam"}, "links must be one of rod, point"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"m1": 0.0}, "m1 must be > 0"),
+        ({"l2": -1.0}, "l2 must be > 0"),
+        ({"g": -9.81}, "g must be >= 0"),
+        ({"m2": [1.0, 2.0]}, "m2 must be a scalar"),
+        ({"l1": np.nan}, "l1 must be finite"),
+        ({"links": "beam"}, "links must be one of rod, point"),
+    ],
+)
 def test_bad_arm_parameters(kwargs, message):
     with pytest.raises(ValueError, match=message):
         pa.TwoLinkArm(**kwargs)
@@ -441,20 +497,35 @@ def test_bad_states_and_torques():
         HUMAN.forward_dynamics([0.1, 0.2], [0.0, 0.0], ["a", "b"])
 
 
-@pytest.mark.parametrize("args, kwargs, message", [
-    ((HUMAN, pa.no_torque, [0, 0], [0, 0], 0.0, 10), {}, "dt must be > 0"),
-    ((HUMAN, pa.no_torque, [0, 0], [0, 0], [0.1, 0.2], 10), {}, "dt must be a scalar"),
-    ((HUMAN, pa.no_torque, [0, 0], [0, 0], 0.01, 0), {}, "steps must be >= 1"),
-    ((HUMAN, pa.no_torque, [0, 0], [0, 0], 0.01, 2.5), {}, "steps must be an integer"),
-    ((HUMAN, pa.no_torque, [0, 0], [0, 0], 0.01, True), {}, "steps must be an integer"),
-    ((HUMAN, pa.no_torque, [0, 0], [0, 0], 0.01, 10), {"method": "euler"}, "method must be one of"),
-    ((HUMAN, pa.no_torque, [0, 0, 0], [0, 0], 0.01, 10), {}, "q0 must have a last axis"),
-    ((HUMAN, pa.no_torque, [0, np.nan], [0, 0], 0.01, 10), {}, "q0 must be finite"),
-    ((HUMAN, pa.no_torque, np.zeros((3, 2)), np.zeros((2, 2)), 0.01, 10), {}, "cannot be broadcast"),
-    (("arm", pa.no_torque, [0, 0], [0, 0], 0.01, 10), {}, "arm must be a TwoLinkArm"),
-    ((HUMAN, "pd", [0, 0], [0, 0], 0.01, 10), {}, "controller must be callable"),
-    ((HUMAN, lambda t, q, qd: 0.0, [0, 0], [0, 0], 0.01, 10), {}, "controller must return torques"),
-])
+@pytest.mark.parametrize(
+    "args, kwargs, message",
+    [
+        ((HUMAN, pa.no_torque, [0, 0], [0, 0], 0.0, 10), {}, "dt must be > 0"),
+        ((HUMAN, pa.no_torque, [0, 0], [0, 0], [0.1, 0.2], 10), {}, "dt must be a scalar"),
+        ((HUMAN, pa.no_torque, [0, 0], [0, 0], 0.01, 0), {}, "steps must be >= 1"),
+        ((HUMAN, pa.no_torque, [0, 0], [0, 0], 0.01, 2.5), {}, "steps must be an integer"),
+        ((HUMAN, pa.no_torque, [0, 0], [0, 0], 0.01, True), {}, "steps must be an integer"),
+        (
+            (HUMAN, pa.no_torque, [0, 0], [0, 0], 0.01, 10),
+            {"method": "euler"},
+            "method must be one of",
+        ),
+        ((HUMAN, pa.no_torque, [0, 0, 0], [0, 0], 0.01, 10), {}, "q0 must have a last axis"),
+        ((HUMAN, pa.no_torque, [0, np.nan], [0, 0], 0.01, 10), {}, "q0 must be finite"),
+        (
+            (HUMAN, pa.no_torque, np.zeros((3, 2)), np.zeros((2, 2)), 0.01, 10),
+            {},
+            "cannot be broadcast",
+        ),
+        (("arm", pa.no_torque, [0, 0], [0, 0], 0.01, 10), {}, "arm must be a TwoLinkArm"),
+        ((HUMAN, "pd", [0, 0], [0, 0], 0.01, 10), {}, "controller must be callable"),
+        (
+            (HUMAN, lambda t, q, qd: 0.0, [0, 0], [0, 0], 0.01, 10),
+            {},
+            "controller must return torques",
+        ),
+    ],
+)
 def test_bad_simulate_arguments(args, kwargs, message):
     with pytest.raises(ValueError, match=message):
         pa.simulate(*args, **kwargs)
@@ -535,9 +606,12 @@ def test_arm_poses_figure_draws_the_simulated_poses(tracked_runs):
         assert len(solid) == len(dashed) == len(times)
         for line, dline, when in zip(solid, dashed, times):
             i = int(round(when / 5e-3))
-            np.testing.assert_allclose(np.stack(line.get_data(), -1), HUMAN.joint_positions(run.q[i]))
-            np.testing.assert_allclose(np.stack(dline.get_data(), -1),
-                                       HUMAN.joint_positions(ref.position(run.t[i])))
+            np.testing.assert_allclose(
+                np.stack(line.get_data(), -1), HUMAN.joint_positions(run.q[i])
+            )
+            np.testing.assert_allclose(
+                np.stack(dline.get_data(), -1), HUMAN.joint_positions(ref.position(run.t[i]))
+            )
         assert ax.get_xlabel() == "x (m)" and ax.get_ylabel() == "y (m)"
 
 
@@ -556,7 +630,9 @@ def test_animation_frames_and_offline_html(tracked_runs):
     anim._draw_frame(5)
     arms = [ln for ln in anim._fig.axes[0].lines if ln.get_label() in runs]
     for line, run in zip(arms, runs.values()):
-        np.testing.assert_allclose(np.stack(line.get_data(), -1), HUMAN.joint_positions(run.q[idx[5]]))
+        np.testing.assert_allclose(
+            np.stack(line.get_data(), -1), HUMAN.joint_positions(run.q[idx[5]])
+        )
     html = animation_html(anim)
     frames = re.findall(r'data:image/png;base64,([A-Za-z0-9+/=]+)"', html)
     assert len(frames) == 12
@@ -586,10 +662,12 @@ def test_the_public_kernels_agree_with_the_validated_methods():
     q, qd, tau = np.array([0.4, -0.3]), np.array([1.0, 2.0]), np.array([0.5, -1.5])
     np.testing.assert_array_equal(HUMAN.mass_matrix_unchecked(q), HUMAN.mass_matrix(q))
     np.testing.assert_array_equal(HUMAN.gravity_torque_unchecked(q), HUMAN.gravity_torque(q))
-    np.testing.assert_array_equal(HUMAN.forward_dynamics_unchecked(q, qd, tau),
-                                  HUMAN.forward_dynamics(q, qd, tau))
-    np.testing.assert_array_equal(HUMAN.inverse_dynamics_unchecked(q, qd, tau),
-                                  HUMAN.inverse_dynamics(q, qd, tau))
+    np.testing.assert_array_equal(
+        HUMAN.forward_dynamics_unchecked(q, qd, tau), HUMAN.forward_dynamics(q, qd, tau)
+    )
+    np.testing.assert_array_equal(
+        HUMAN.inverse_dynamics_unchecked(q, qd, tau), HUMAN.inverse_dynamics(q, qd, tau)
+    )
 
 
 def test_inertia_scaled_gains_give_the_particle_its_frequency_and_damping_ratio():
@@ -615,7 +693,9 @@ def test_joint_gains_are_the_inertia_scaled_gains_of_the_diagonal_inertias():
         k, b = pa.inertia_scaled_gains(inertia, zeta, omega)
         np.testing.assert_array_equal(kp, k)
         np.testing.assert_array_equal(kd, b)
-        np.testing.assert_array_equal(kd, zeta * pdlib.critical_damping(inertia, inertia * omega**2))
+        np.testing.assert_array_equal(
+            kd, zeta * pdlib.critical_damping(inertia, inertia * omega**2)
+        )
 
 
 # ------------------------------------------------------------------------------------------
@@ -634,10 +714,15 @@ def distal_inertias(arm, q):
     shoulder = i1 + arm.m1 * c1**2 + i2 + arm.m2 * np.sum(r_c2**2, -1)
     elbow = np.broadcast_to(i2 + arm.m2 * c2**2, shoulder.shape)
     zero = np.zeros_like(q)
-    columns = [newton_euler(arm, q, zero, np.eye(2)[j] + zero) - newton_euler(arm, q, zero, zero)
-               for j in range(2)]
-    np.testing.assert_allclose(np.stack([columns[0][..., 0], columns[1][..., 1]], -1),
-                               np.stack([shoulder, elbow], -1), rtol=1e-12)
+    columns = [
+        newton_euler(arm, q, zero, np.eye(2)[j] + zero) - newton_euler(arm, q, zero, zero)
+        for j in range(2)
+    ]
+    np.testing.assert_allclose(
+        np.stack([columns[0][..., 0], columns[1][..., 1]], -1),
+        np.stack([shoulder, elbow], -1),
+        rtol=1e-12,
+    )
     return np.stack([shoulder, elbow], -1)
 
 
@@ -666,8 +751,10 @@ def test_inertia_scaled_pd_tracks_the_1d_curve_where_the_joints_decouple():
     kp, kd = _gains(flat, [0.3, 0.0])  # tuned for the straight arm
     curve = pdlib.response(np.arange(501) * 2e-3, step, 0.0, 1.0, 100.0, 20.0)[0]
     deviation = {}
-    for name, law in (("scaled", pa.inertia_scaled_pd(flat, pose, 10.0)),
-                      ("fixed", pa.independent_pd(pose, kp, kd))):
+    for name, law in (
+        ("scaled", pa.inertia_scaled_pd(flat, pose, 10.0)),
+        ("fixed", pa.independent_pd(pose, kp, kd)),
+    ):
         run = pa.simulate(flat, law, pose - [step, 0.0], [0.0, 0.0], 2e-3, 500)
         deviation[name] = np.abs(pose[0] - run.q[:, 0] - curve).max() / step
     assert deviation["scaled"] < 1e-4 and deviation["fixed"] > 0.05
@@ -681,10 +768,13 @@ def test_joint_gains_of_a_batch_of_poses_are_the_gains_of_each_pose():
         one = pa.joint_gains(HUMAN, q[idx], 7.0, [1.0, 0.5])
         np.testing.assert_array_equal(kp[idx], one[0])
         np.testing.assert_array_equal(kd[idx], one[1])
-    batch = pa.simulate(HUMAN, pa.inertia_scaled_pd(HUMAN, KEY_Q[0], 7.0), q[0], np.zeros((3, 2)),
-                        5e-3, 20)
+    batch = pa.simulate(
+        HUMAN, pa.inertia_scaled_pd(HUMAN, KEY_Q[0], 7.0), q[0], np.zeros((3, 2)), 5e-3, 20
+    )
     for i in range(3):
-        one = pa.simulate(HUMAN, pa.inertia_scaled_pd(HUMAN, KEY_Q[0], 7.0), q[0, i], [0, 0], 5e-3, 20)
+        one = pa.simulate(
+            HUMAN, pa.inertia_scaled_pd(HUMAN, KEY_Q[0], 7.0), q[0, i], [0, 0], 5e-3, 20
+        )
         np.testing.assert_allclose(batch.q[:, i], one.q, rtol=0, atol=1e-13)
 
 

@@ -13,8 +13,15 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import pdlib
-from pdlib.bvp import (arrival_distance_limit, arrival_gains, arrival_gains_with_velocity,
-                       arrival_root_count, end_velocity, reachable_end_velocities, setpoint)
+from pdlib.bvp import (
+    arrival_distance_limit,
+    arrival_gains,
+    arrival_gains_with_velocity,
+    arrival_root_count,
+    end_velocity,
+    reachable_end_velocities,
+    setpoint,
+)
 
 EPS = np.finfo(float).eps
 
@@ -158,8 +165,9 @@ def test_simulated_with_pdlib_simulate_and_solve_ivp(seed):
     target = x_d + np.sign(x0 - x_d) * eps
     steps = 50
     for i in range(n):
-        run = pdlib.simulate(m[i], k[i], b[i], x0[i], v0[i], T[i] / steps, steps, method="exact",
-                             x_d=x_d[i])
+        run = pdlib.simulate(
+            m[i], k[i], b[i], x0[i], v0[i], T[i] / steps, steps, method="exact", x_d=x_d[i]
+        )
         assert abs(run.x[-1] - target[i]) <= 1e-9 * eps[i] + 8 * EPS * (abs(x0[i]) + abs(x_d[i]))
 
         def rhs(_, y, i=i):
@@ -236,9 +244,14 @@ def test_from_rest_the_only_root_is_the_lower_branch():
 
 def test_reference_solutions_in_mpmath():
     """Every branch, solved at 50 digits from the equation itself, against the doubles returned."""
-    for x0, v0, T, eps, over in [(1.0, 0.0, 2.0, 0.01, False), (1.0, 3.0, 0.5, 1.5, False),
-                                 (-2.0, 1.0, 1.0, 0.1, False), (1.0, -1.5, 1.0, 0.1, True),
-                                 (1.0, -1.5, 1.0, 0.1, False), (0.3, -1.0, 0.4, 0.05, True)]:
+    for x0, v0, T, eps, over in [
+        (1.0, 0.0, 2.0, 0.01, False),
+        (1.0, 3.0, 0.5, 1.5, False),
+        (-2.0, 1.0, 1.0, 0.1, False),
+        (1.0, -1.5, 1.0, 0.1, True),
+        (1.0, -1.5, 1.0, 0.1, False),
+        (0.3, -1.0, 0.4, 0.05, True),
+    ]:
         k, _ = arrival_gains(x0, v0, 0.0, T, eps, overshoot=over)
         g_ours = math.sqrt(k)
 
@@ -309,17 +322,20 @@ def test_crossing_solution_bounds_in_the_message():
         arrival_gains(x0, 0.5, x_d, T, 0.3, overshoot=True)
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(T=0.0), "T must be > 0, got 0.0"),
-    (dict(T=-1.0), "T must be > 0, got -1.0"),
-    (dict(eps=0.0), "eps must be > 0, got 0.0"),
-    (dict(m=-2.0), "m must be > 0, got -2.0"),
-    (dict(x0=0.0), "x0 must differ from x_d"),
-    (dict(eps=1.5), "eps must be < 1"),  # from rest: closer than the start at every T
-    (dict(v0=-2.0, eps=1.2), "no T works"),
-    (dict(v0=np.nan), "v0 must be finite"),
-    (dict(x_d=np.inf), "x_d must be finite"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(T=0.0), "T must be > 0, got 0.0"),
+        (dict(T=-1.0), "T must be > 0, got -1.0"),
+        (dict(eps=0.0), "eps must be > 0, got 0.0"),
+        (dict(m=-2.0), "m must be > 0, got -2.0"),
+        (dict(x0=0.0), "x0 must differ from x_d"),
+        (dict(eps=1.5), "eps must be < 1"),  # from rest: closer than the start at every T
+        (dict(v0=-2.0, eps=1.2), "no T works"),
+        (dict(v0=np.nan), "v0 must be finite"),
+        (dict(x_d=np.inf), "x_d must be finite"),
+    ],
+)
 def test_infeasible_requests_raise_naming_the_rule(kwargs, message):
     args = dict(x0=1.0, v0=0.0, x_d=0.0, T=1.0, eps=0.1, m=1.0)
     args.update(kwargs)
@@ -487,14 +503,18 @@ def test_extremum_of_the_end_velocity():
         p = v0 * T / D
         u_star = p + scipy_w(-p * math.exp(-p), 0).real
         sign = np.sign(D)
-        best = minimize_scalar(lambda lu: -sign * end_velocity(math.exp(lu) / T, x0, v0, x_d, T),
-                               bounds=(-8, 5), method="bounded", options={"xatol": 1e-10})
+        best = minimize_scalar(
+            lambda lu: -sign * end_velocity(math.exp(lu) / T, x0, v0, x_d, T),
+            bounds=(-8, 5),
+            method="bounded",
+            options={"xatol": 1e-10},
+        )
         assert math.exp(best.x) == pytest.approx(u_star, rel=1e-4)
         r = reachable_end_velocities(x0, v0, x_d, T)
         extreme = r.high if D > 0 else r.low
         assert extreme == pytest.approx(v0 * math.exp(-u_star), rel=1e-12)
         assert extreme == pytest.approx(-sign * best.fun, rel=1e-9)
-        assert (r.high_closed if D > 0 else r.low_closed)
+        assert r.high_closed if D > 0 else r.low_closed
 
 
 def test_two_velocity_solutions_when_the_map_bends():
@@ -535,12 +555,15 @@ def test_unreachable_end_velocity_states_the_range():
     assert f"(-1, {high:.6g}]" in str(info.value)
 
 
-@pytest.mark.parametrize("args, message", [
-    ((1.0, 0.0, 1.0, 0.0, 1.0), "at rest on its target"),
-    ((0.0, 0.0, 1.0, 0.5, 0.0), "T must be > 0"),
-    ((0.0, 0.0, 1.0, 0.5, 1.0, -1.0), "m must be > 0"),
-    ((0.0, np.nan, 1.0, 0.5, 1.0), "v0 must be finite"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        ((1.0, 0.0, 1.0, 0.0, 1.0), "at rest on its target"),
+        ((0.0, 0.0, 1.0, 0.5, 0.0), "T must be > 0"),
+        ((0.0, 0.0, 1.0, 0.5, 1.0, -1.0), "m must be > 0"),
+        ((0.0, np.nan, 1.0, 0.5, 1.0), "v0 must be finite"),
+    ],
+)
 def test_velocity_bad_input(args, message):
     with pytest.raises(ValueError, match=message):
         arrival_gains_with_velocity(*args)
@@ -570,6 +593,7 @@ def test_velocity_exponents_equal_brentq_on_a_scanned_bracket(seed):
     for solution, pick in (("stiff", -1), ("soft", 0)):
         k, _, _ = arrival_gains_with_velocity(*columns, solution=solution)
         for i, (x0, v0, x_d, v_d, T, m) in enumerate(cases):
+
             def f(lu, x0=x0, v0=v0, x_d=x_d, v_d=v_d, T=T):
                 return end_velocity(np.exp(lu) / T, x0, v0, x_d, T) - v_d
 
@@ -630,7 +654,9 @@ def test_feasible_region_figure_is_the_root_count():
         np.testing.assert_allclose(eps, arrival_distance_limit(1.0, v0, 0.0, T).eps)
         mesh = ax.collections[0].get_array().reshape(31, 31)
         Ts, epss = np.linspace(3.0 / 31, 3.0, 31), np.linspace(2.5 / 31, 2.5, 31)
-        np.testing.assert_array_equal(mesh, arrival_root_count(1.0, v0, 0.0, Ts[None, :], epss[:, None]))
+        np.testing.assert_array_equal(
+            mesh, arrival_root_count(1.0, v0, 0.0, Ts[None, :], epss[:, None])
+        )
     _units(fig)
 
 
@@ -682,7 +708,9 @@ def test_arrival_gains_is_the_least_stiffness_that_settles_by_T_from_rest_or_mov
     times = pdlib.time_to_within(eps, x_d + e0, v0, m, worst, 2 * np.sqrt(worst * m), x_d)
     assert np.all(times <= T * (1 + 1e-12)) and times.max() == pytest.approx(T, rel=1e-9)
     softer = 0.999 * worst
-    assert pdlib.time_to_within(eps, x_d + e0, v0, m, softer, 2 * np.sqrt(softer * m), x_d).max() > T
+    assert (
+        pdlib.time_to_within(eps, x_d + e0, v0, m, softer, 2 * np.sqrt(softer * m), x_d).max() > T
+    )
 
 
 def test_keyframe_chain_figure_draws_the_chain():

@@ -46,8 +46,9 @@ def _tracked():
 def _sweep():
     t = np.linspace(0.0, 4.0, 33)
     ref = tr.ReferenceMotion(t, np.sin(np.pi * t))
-    return tr.stiffness_sweep(ref, 1.0, [50.0, 500.0], 0.005, 0.02, max_lag=0.4, start=1.0,
-                              stop=3.0)
+    return tr.stiffness_sweep(
+        ref, 1.0, [50.0, 500.0], 0.005, 0.02, max_lag=0.4, start=1.0, stop=3.0
+    )
 
 
 def _arm_runs():
@@ -81,8 +82,9 @@ FIGURE_CALLS = {
     "feasible_region_figure": lambda: pf.feasible_region_figure(v0s=(0.0,), n=11),
     "end_velocity_figure": lambda: pf.end_velocity_figure(v0s=(0.0,), v0s_range=(0.0,)),
     "velocity_arrival_figure": lambda: pf.velocity_arrival_figure(v_ds=(0.5,)),
-    "keyframe_chain_figure": lambda: pf.keyframe_chain_figure(times=(0.0, 1.0, 2.0),
-                                                              positions=(0.0, 1.0, 0.5)),
+    "keyframe_chain_figure": lambda: pf.keyframe_chain_figure(
+        times=(0.0, 1.0, 2.0), positions=(0.0, 1.0, 0.5)
+    ),
 }
 
 
@@ -162,10 +164,16 @@ def test_every_figure_of_a_notebook_is_shown(tmp_path):
     from nbclient import NotebookClient
 
     nb = nbformat.v4.new_notebook()
-    nb.cells = [nbformat.v4.new_code_cell("import pdlib.figures as F\nfig = F.regimes_figure()"),
-                nbformat.v4.new_code_cell("fig = F.regimes_figure()"),
-                nbformat.v4.new_code_cell("import matplotlib.pyplot as plt\n_ = plt.plot([0, 1])")]
-    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}  # the kernel's own inline backend
-    NotebookClient(nb, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute(env=env)
+    nb.cells = [
+        nbformat.v4.new_code_cell("import pdlib.figures as F\nfig = F.regimes_figure()"),
+        nbformat.v4.new_code_cell("fig = F.regimes_figure()"),
+        nbformat.v4.new_code_cell("import matplotlib.pyplot as plt\n_ = plt.plot([0, 1])"),
+    ]
+    env = {
+        k: v for k, v in os.environ.items() if k != "MPLBACKEND"
+    }  # the kernel's own inline backend
+    NotebookClient(
+        nb, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
+    ).execute(env=env)
     shown = [any("image/png" in out.get("data", {}) for out in cell.outputs) for cell in nb.cells]
     assert shown == [True, True, True]

@@ -20,8 +20,9 @@ def _keyframes(seed, n=6):
     """Random keyframes: gaps of 0.5 to 1.5 s, steps of 0.3 to 1 m in either direction."""
     rng = np.random.default_rng(seed)
     times = np.concatenate([[0.0], np.cumsum(rng.uniform(0.5, 1.5, n - 1))])
-    positions = np.concatenate([[0.0], np.cumsum(rng.uniform(0.3, 1.0, n - 1)
-                                                 * rng.choice([-1.0, 1.0], n - 1))])
+    positions = np.concatenate(
+        [[0.0], np.cumsum(rng.uniform(0.3, 1.0, n - 1) * rng.choice([-1.0, 1.0], n - 1))]
+    )
     return times, positions, rng.uniform(0.5, 2.0), rng.uniform(-0.5, 0.5)
 
 
@@ -31,11 +32,13 @@ def test_keyframe_chain_is_on_every_keyframe_by_solve_ivp(seed):
     chain = keyframe_chain(times, positions, v0, m, beyond=0.2)
     state = [positions[0], v0]
     for i, (k, b, s) in enumerate(zip(chain.k, chain.b, chain.setpoint)):
+
         def rhs(_, y, k=k, b=b, s=s):
             return [y[1], (-k * (y[0] - s) - b * y[1]) / m]
 
-        run = solve_ivp(rhs, (times[i], times[i + 1]), state, method="DOP853", rtol=1e-12,
-                        atol=1e-13)
+        run = solve_ivp(
+            rhs, (times[i], times[i + 1]), state, method="DOP853", rtol=1e-12, atol=1e-13
+        )
         state = run.y[:, -1]  # the next segment starts where solve_ivp, not pdlib, left it
         assert state[0] == pytest.approx(positions[i + 1], abs=1e-9)
         assert state[1] == pytest.approx(chain.v[i + 1], abs=1e-8)
@@ -82,17 +85,20 @@ def test_keyframe_chain_gains_depend_on_the_arriving_velocity():
     assert np.all(np.abs(chain.k[1:] / chain.k[0] - 1) > 0.01)
 
 
-@pytest.mark.parametrize("args, kwargs, message", [
-    (([0.0, 1.0, 2.0], [0.0, 1.0]), {}, "one length >= 2"),
-    (([0.0], [0.0]), {}, "one length >= 2"),
-    (([[0.0, 1.0]], [[0.0, 1.0]]), {}, "1-D"),
-    (([0.0, 1.0, 1.0], [0.0, 1.0, 2.0]), {}, "keyframes 1 and 2"),
-    (([0.0, 1.0, 2.0], [0.0, 1.0, 1.0]), {}, "positions change"),
-    (([0.0, 1.0], [0.0, np.nan]), {}, "positions must be finite"),
-    (([0.0, 1.0], [0.0, 1.0]), {"beyond": 0.0}, "beyond must be > 0"),
-    (([0.0, 1.0], [0.0, 1.0]), {"m": -1.0}, "m must be > 0"),
-    (([0.0, 1.0], [0.0, 1.0]), {"v0": [0.0, 1.0]}, "v0 must be a scalar"),
-])
+@pytest.mark.parametrize(
+    "args, kwargs, message",
+    [
+        (([0.0, 1.0, 2.0], [0.0, 1.0]), {}, "one length >= 2"),
+        (([0.0], [0.0]), {}, "one length >= 2"),
+        (([[0.0, 1.0]], [[0.0, 1.0]]), {}, "1-D"),
+        (([0.0, 1.0, 1.0], [0.0, 1.0, 2.0]), {}, "keyframes 1 and 2"),
+        (([0.0, 1.0, 2.0], [0.0, 1.0, 1.0]), {}, "positions change"),
+        (([0.0, 1.0], [0.0, np.nan]), {}, "positions must be finite"),
+        (([0.0, 1.0], [0.0, 1.0]), {"beyond": 0.0}, "beyond must be > 0"),
+        (([0.0, 1.0], [0.0, 1.0]), {"m": -1.0}, "m must be > 0"),
+        (([0.0, 1.0], [0.0, 1.0]), {"v0": [0.0, 1.0]}, "v0 must be a scalar"),
+    ],
+)
 def test_keyframe_chain_bad_input(args, kwargs, message):
     with pytest.raises(ValueError, match=re.escape(message)):
         keyframe_chain(*args, **kwargs)

@@ -83,7 +83,9 @@ def _negative_grid():
 
 @pytest.mark.parametrize("branch", [0, -1])
 def test_negative_axis_matches_scipy_to_1e14(branch):
-    z = np.concatenate([_negative_grid(), -np.random.default_rng(1).uniform(1e-12, 1 / np.e - 1e-4, 3000)])
+    z = np.concatenate(
+        [_negative_grid(), -np.random.default_rng(1).uniform(1e-12, 1 / np.e - 1e-4, 3000)]
+    )
     ours = lambertw(z, branch)
     ref = scipy_w(z, branch)
     assert np.all(ref.imag == 0)
@@ -91,7 +93,9 @@ def test_negative_axis_matches_scipy_to_1e14(branch):
 
 
 def test_positive_axis_matches_scipy_to_1e14():
-    z = np.concatenate([np.logspace(-300, 307, 3000), np.random.default_rng(2).uniform(0, 20, 3000)])
+    z = np.concatenate(
+        [np.logspace(-300, 307, 3000), np.random.default_rng(2).uniform(0, 20, 3000)]
+    )
     assert np.max(rel_err(lambertw(z), scipy_w(z).real)) <= 1e-14
 
 
@@ -124,7 +128,9 @@ def test_next_to_zero_matches_mpmath(branch):
 
 
 def test_positive_extremes_match_mpmath():
-    z = np.concatenate([np.logspace(-320, -290, 20), np.logspace(300, 308, 20), [np.finfo(float).max]])
+    z = np.concatenate(
+        [np.logspace(-320, -290, 20), np.logspace(300, 308, 20), [np.finfo(float).max]]
+    )
     ref = np.array([exact(v, 0) for v in z])
     normal = ref >= np.finfo(float).tiny
     assert np.max(rel_err(lambertw(z)[normal], ref[normal])) <= 4 * EPS
@@ -165,8 +171,12 @@ def test_lower_kernel_returns_y_minus_1_to_the_precision_of_y():
     q = np.concatenate([[0.0], np.logspace(-300, 5, 600), np.linspace(0.0, 30.0, 601)[1:]])
     e = lw.e_lower_unchecked(q)
     with mpmath.workdps(50):
-        ref = np.array([float(-mpmath.lambertw(-mpmath.exp(-1 - mpmath.mpf(float(v))), -1).real - 1)
-                        for v in q])
+        ref = np.array(
+            [
+                float(-mpmath.lambertw(-mpmath.exp(-1 - mpmath.mpf(float(v))), -1).real - 1)
+                for v in q
+            ]
+        )
     assert np.all(e >= 0)
     assert np.all(np.abs(e - ref) <= 2 * EPS * (1 + ref))
 
@@ -234,15 +244,18 @@ def test_scalars_and_arrays_agree_bitwise():
     assert lambertw(z.reshape(10, 10)).shape == (10, 10)
 
 
-@pytest.mark.parametrize("z, branch, message", [
-    (-0.5, 0, "z must be >= -1/e"),
-    (np.array([0.1, -0.4]), 0, "an array containing -0.4"),
-    (0.0, -1, "z must be < 0 on branch -1"),
-    (2.0, -1, "z must be < 0 on branch -1"),
-    (np.nan, 0, "z must be finite"),
-    (-0.1, 1, "branch must be 0 or -1"),
-    (-0.1, True, "branch must be 0 or -1"),
-])
+@pytest.mark.parametrize(
+    "z, branch, message",
+    [
+        (-0.5, 0, "z must be >= -1/e"),
+        (np.array([0.1, -0.4]), 0, "an array containing -0.4"),
+        (0.0, -1, "z must be < 0 on branch -1"),
+        (2.0, -1, "z must be < 0 on branch -1"),
+        (np.nan, 0, "z must be finite"),
+        (-0.1, 1, "branch must be 0 or -1"),
+        (-0.1, True, "branch must be 0 or -1"),
+    ],
+)
 def test_bad_input_raises_with_the_rule(z, branch, message):
     with pytest.raises(ValueError, match=message):
         lambertw(z, branch)

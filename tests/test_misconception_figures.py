@@ -17,8 +17,15 @@ from pdlib.figures import misconceptions as mf
 
 def _solve(m, k, b, x0, v0, t, x_d=lambda s: 0.0, v_d=0.0):
     """m x'' + b (x' - v_d) + k (x - x_d(t)) = 0 with solve_ivp, sampled at t."""
-    sol = solve_ivp(lambda s, y: [y[1], (-k * (y[0] - x_d(s)) - b * (y[1] - v_d)) / m],
-                    (t[0], t[-1]), [x0, v0], t_eval=t, method="DOP853", rtol=1e-11, atol=1e-13)
+    sol = solve_ivp(
+        lambda s, y: [y[1], (-k * (y[0] - x_d(s)) - b * (y[1] - v_d)) / m],
+        (t[0], t[-1]),
+        [x0, v0],
+        t_eval=t,
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-13,
+    )
     return sol.y[0]
 
 
@@ -88,17 +95,24 @@ def test_log_distance_figure():
 
 
 def _ivp_settling(eps, x0, v0, m, k, b, t_max):
-    sol = solve_ivp(lambda _, y: [y[1], (-k * y[0] - b * y[1]) / m], (0.0, t_max), [x0, v0],
-                    method="DOP853", rtol=1e-12, atol=1e-14,
-                    events=(lambda _, y: y[0] - eps, lambda _, y: y[0] + eps))
+    sol = solve_ivp(
+        lambda _, y: [y[1], (-k * y[0] - b * y[1]) / m],
+        (0.0, t_max),
+        [x0, v0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-14,
+        events=(lambda _, y: y[0] - eps, lambda _, y: y[0] + eps),
+    )
     hits = np.concatenate(sol.t_events)
     return hits.max() if hits.size else 0.0
 
 
 def test_settling_gains_map_values():
     x0, v0, m, eps, shape = 1.0, -1.0, 1.5, 0.02, (24, 18)
-    fig = mf.settling_gains_map(x0=x0, v0=v0, m=m, eps=eps, k_range=(2.0, 200.0),
-                                zeta_range=(0.2, 2.5), shape=shape)
+    fig = mf.settling_gains_map(
+        x0=x0, v0=v0, m=m, eps=eps, k_range=(2.0, 200.0), zeta_range=(0.2, 2.5), shape=shape
+    )
     ax = fig.axes[0]
     times = np.asarray(ax.collections[0].get_array()).reshape(shape[1], shape[0])
     k = np.geomspace(2.0, 200.0, shape[0])

@@ -26,9 +26,15 @@ def test_damping_ratio():
 
 @pytest.mark.parametrize(
     "scale, expected",
-    [(1.0, "critical"), (1 + 5e-10, "critical"), (1 - 5e-10, "critical"),
-     (1 + 1e-8, "overdamped"), (1 - 1e-8, "underdamped"), (3.0, "overdamped"),
-     (0.0, "underdamped")],
+    [
+        (1.0, "critical"),
+        (1 + 5e-10, "critical"),
+        (1 - 5e-10, "critical"),
+        (1 + 1e-8, "overdamped"),
+        (1 - 1e-8, "underdamped"),
+        (3.0, "overdamped"),
+        (0.0, "underdamped"),
+    ],
 )
 def test_regime(scale, expected):
     m, k = 1.7, 23.0

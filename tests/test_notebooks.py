@@ -135,7 +135,8 @@ def test_notebook_has_no_outputs(nb_path):
     dirty = [
         i
         for i, cell in enumerate(nb.cells)
-        if cell.cell_type == "code" and (cell.get("outputs") or cell.get("execution_count") is not None)
+        if cell.cell_type == "code"
+        and (cell.get("outputs") or cell.get("execution_count") is not None)
     ]
     assert not dirty, (
         f"{_rel(nb_path)}: code cells {dirty} have outputs or execution counts; "
@@ -236,18 +237,22 @@ BACKGROUND = {
 @pytest.mark.parametrize("nb_path", _params(CHAPTER_NOTEBOOKS))
 def test_chapter_states_its_prerequisites_at_its_top(nb_path):
     top = nbformat.read(nb_path, as_version=4).cells[0]
-    assert top.cell_type == "markdown" and ":::{admonition} Prerequisites" in top.source, \
+    assert top.cell_type == "markdown" and ":::{admonition} Prerequisites" in top.source, (
         f"{_rel(nb_path)}: no Prerequisites box in the first cell"
+    )
 
 
 @pytest.mark.parametrize("stem, topic", BACKGROUND.items())
 def test_background_box_folds_where_the_mathematics_is_first_needed(stem, topic):
     cells = nbformat.read(ROOT / "chapters" / f"{stem}.ipynb", as_version=4).cells
-    boxes = [i for i, c in enumerate(cells) if c.cell_type == "markdown"
-             and ":::{admonition} Background" in c.source]
+    boxes = [
+        i
+        for i, c in enumerate(cells)
+        if c.cell_type == "markdown" and ":::{admonition} Background" in c.source
+    ]
     assert boxes, f"{stem}: no Background box"
     box = cells[boxes[0]].source.split(":::{admonition} Background", 1)[1].split("\n:::", 1)[0]
     assert ":class: dropdown" in box, f"{stem}: the Background box does not fold"
     assert topic.lower() in box.lower(), f"{stem}: the Background box does not explain {topic!r}"
-    later = [c for c in cells[boxes[0] + 1:] if c.cell_type == "code"]
+    later = [c for c in cells[boxes[0] + 1 :] if c.cell_type == "code"]
     assert later and "assert" in later[0].source, f"{stem}: no check follows the Background box"

@@ -60,13 +60,16 @@ def test_grid_token_puts_everything_within_atol_at_zero():
     assert sk.near_tokens(5e-4, 1e-3, 1e-3) == ["zero"]
 
 
-@pytest.mark.parametrize("args, message", [
-    ((math.inf, 1e-3, 0.0), "value must be finite"),
-    ((math.nan, 1e-3, 0.0), "value must be finite"),
-    ((1.0, 0.0, 0.0), "rtol must be > 0"),
-    ((1.0, -1e-3, 0.0), "rtol must be > 0"),
-    ((1.0, 1e-3, -1.0), "atol must be >= 0"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        ((math.inf, 1e-3, 0.0), "value must be finite"),
+        ((math.nan, 1e-3, 0.0), "value must be finite"),
+        ((1.0, 0.0, 0.0), "rtol must be > 0"),
+        ((1.0, -1e-3, 0.0), "rtol must be > 0"),
+        ((1.0, 1e-3, -1.0), "atol must be >= 0"),
+    ],
+)
 def test_grid_token_refuses_bad_input_naming_the_rule(args, message):
     with pytest.raises(ValueError, match=message):
         sk.grid_token(*args)
@@ -159,8 +162,18 @@ def test_the_payload_gives_no_answer_away(question):
         assert all(re.fullmatch("[0-9a-f]+", h) for h in [*data["keys"], *data["hints"].values()])
         for hint in question.hints:
             assert hint.hint[:40] not in text
-        assert set(data) == {"kind", "id", "rtol", "atol", "unit", "keys", "hints", "passed",
-                             "failed", "salt"}
+        assert set(data) == {
+            "kind",
+            "id",
+            "rtol",
+            "atol",
+            "unit",
+            "keys",
+            "hints",
+            "passed",
+            "failed",
+            "salt",
+        }
 
 
 def test_seal_opens_and_refuses_what_it_cannot_seal():
@@ -177,8 +190,9 @@ def test_seal_opens_and_refuses_what_it_cannot_seal():
 
 def test_the_keystream_is_sha256_of_salt_id_stream_label_and_block():
     stream = sk.keystream("q", "message", "a", 70)
-    blocks = [hashlib.sha256(f"{sk.SALT}\x00q\x00message\x00a\x00{i}".encode()).digest()
-              for i in range(3)]
+    blocks = [
+        hashlib.sha256(f"{sk.SALT}\x00q\x00message\x00a\x00{i}".encode()).digest() for i in range(3)
+    ]
     assert stream == b"".join(blocks)[:70]
 
 
@@ -257,11 +271,16 @@ def test_the_extension_puts_one_form_after_each_check_cell():
 
     ext = _extension()
     choice, number = CHOICES[0], NUMBERS[0]
-    doctree = _doctree(f'pdlib.checks.choice("{choice.id}", {choice.id})', "x = 1",
-                       f'pdlib.checks.number("{number.id}", {number.id})')
+    doctree = _doctree(
+        f'pdlib.checks.choice("{choice.id}", {choice.id})',
+        "x = 1",
+        f'pdlib.checks.number("{number.id}", {number.id})',
+    )
     ext._add_forms(_fake_app(), doctree, "page")
-    kinds = [("raw:" + n.astext().split('"')[3]) if isinstance(n, nodes.raw) else "cell"
-             for n in doctree.children]
+    kinds = [
+        ("raw:" + n.astext().split('"')[3]) if isinstance(n, nodes.raw) else "cell"
+        for n in doctree.children
+    ]
     assert kinds == ["cell", f"raw:{choice.id}", "cell", "cell", f"raw:{number.id}"]
     single = _doctree(f'pdlib.checks.choice("{choice.id}", {choice.id})')
     ext._add_forms(_fake_app("singlehtml"), single, "page")
@@ -272,8 +291,9 @@ def test_the_extension_warns_of_an_unknown_or_miskinded_question(caplog):
     from docutils import nodes
 
     ext = _extension()
-    doctree = _doctree('pdlib.checks.choice("no_such_question", x)',
-                       f'pdlib.checks.number("{CHOICES[0].id}", x)')
+    doctree = _doctree(
+        'pdlib.checks.choice("no_such_question", x)', f'pdlib.checks.number("{CHOICES[0].id}", x)'
+    )
     with caplog.at_level("WARNING"):
         ext._add_forms(_fake_app(), doctree, "page")
     assert not list(doctree.findall(nodes.raw))

@@ -39,8 +39,9 @@ def test_update_matrix_and_radius_against_numpy(method):
         m, k, h = rng.uniform(0.2, 3), rng.uniform(0.1, 100), rng.uniform(0.001, 0.5)
         b = rng.uniform(0, 3) * 2 * np.sqrt(k * m)
         ref = explicit_matrix(method, m, k, b, h)
-        np.testing.assert_allclose(stability.update_matrix(method, m, k, b, h), ref,
-                                   rtol=1e-11, atol=1e-13)
+        np.testing.assert_allclose(
+            stability.update_matrix(method, m, k, b, h), ref, rtol=1e-11, atol=1e-13
+        )
         rho = np.max(np.abs(np.linalg.eigvals(ref)))
         assert stability.spectral_radius(method, m, k, b, h) == pytest.approx(rho, rel=1e-9)
 
@@ -48,8 +49,9 @@ def test_update_matrix_and_radius_against_numpy(method):
 @pytest.mark.parametrize("method", ["semi_implicit_euler", "stable_pd", "explicit_euler"])
 def test_closed_form_limits_match_the_spectral_radius(method):
     z = ZETAS[1:] if method == "explicit_euler" else ZETAS
-    np.testing.assert_allclose(stability.stability_limit(method, z),
-                               stability.numeric_limit(method, z), rtol=1e-9)
+    np.testing.assert_allclose(
+        stability.stability_limit(method, z), stability.numeric_limit(method, z), rtol=1e-9
+    )
 
 
 def test_known_values():
@@ -57,11 +59,17 @@ def test_known_values():
     assert stability.stability_limit("explicit_euler", 0.0) == 0.0
     assert stability.stability_limit("exact", 0.3) == np.inf
     assert stability.stability_limit("rk4", 0.0) == pytest.approx(2 * np.sqrt(2), rel=1e-10)
-    assert stability.stability_limit("semi_implicit_euler", 1.0) == pytest.approx(2 * (np.sqrt(2) - 1))
+    assert stability.stability_limit("semi_implicit_euler", 1.0) == pytest.approx(
+        2 * (np.sqrt(2) - 1)
+    )
 
 
-CASES = [(m, z) for m in ("explicit_euler", "semi_implicit_euler", "stable_pd", "rk4")
-         for z in (0.0, 0.3, 1.0, 2.0) if (m, z) != ("explicit_euler", 0.0)]
+CASES = [
+    (m, z)
+    for m in ("explicit_euler", "semi_implicit_euler", "stable_pd", "rk4")
+    for z in (0.0, 0.3, 1.0, 2.0)
+    if (m, z) != ("explicit_euler", 0.0)
+]
 
 
 def test_undamped_explicit_euler_grows_at_any_step():
@@ -198,8 +206,9 @@ def test_rk4_limit_is_continuous_at_critical_damping():
 
 def test_rk4_limit_matches_the_scan_for_many_damping_ratios():
     z = np.linspace(0.0, 4.0, 97)
-    np.testing.assert_allclose(stability.stability_limit("rk4", z),
-                               stability.numeric_limit("rk4", z), rtol=1e-7)
+    np.testing.assert_allclose(
+        stability.stability_limit("rk4", z), stability.numeric_limit("rk4", z), rtol=1e-7
+    )
 
 
 def test_rk4_limit_is_cheap_for_large_batches():
@@ -219,8 +228,9 @@ def test_stable_steps_form_one_interval(method):
         if limit == 0:
             u = np.linspace(1e-3, 6.0, 600)
         else:
-            u = limit * np.concatenate([np.linspace(1e-3, 0.999, 300),
-                                        np.linspace(1.001, 6.0, 600)])
+            u = limit * np.concatenate(
+                [np.linspace(1e-3, 0.999, 300), np.linspace(1.001, 6.0, 600)]
+            )
         rho = np.array([hand_radius(method, ui, zeta) for ui in u])
         assert np.all(rho[u < limit] <= 1 + 1e-12), (method, zeta)
         assert np.all(rho[u > limit] > 1), (method, zeta)
@@ -271,8 +281,10 @@ def test_stable_pd_max_stiffness_is_where_the_radius_crosses_one():
     from scipy.optimize import brentq
 
     for m, b, h in [(1.0, 0.0, 1 / 60), (1.0, 5.0, 1 / 60), (2.0, 40.0, 1 / 120), (0.5, 1.0, 0.1)]:
+
         def excess(k):
             return np.max(np.abs(np.linalg.eigvals(explicit_matrix("stable_pd", m, k, b, h)))) - 1
+
         kmax = stability.stable_pd_max_stiffness(m, b, h)
         ref = brentq(excess, 0.5 * kmax, 2.0 * kmax, xtol=1e-12 * kmax)
         assert kmax == pytest.approx(ref, rel=1e-8)
@@ -296,8 +308,10 @@ def test_stable_pd_with_damping_growing_like_stiffness_is_stable_at_any_stiffnes
     m, h = 1.0, 1 / 60
     k = np.logspace(1, 9, 33)
     assert np.all(stability.is_stable("stable_pd", m, k, 1.5 * k * h, h))
-    rho = [np.max(np.abs(np.linalg.eigvals(explicit_matrix("stable_pd", m, kk, 1.5 * kk * h, h))))
-           for kk in k]
+    rho = [
+        np.max(np.abs(np.linalg.eigvals(explicit_matrix("stable_pd", m, kk, 1.5 * kk * h, h))))
+        for kk in k
+    ]
     assert np.all(np.array(rho) <= 1 + 1e-9)
     assert not np.all(stability.is_stable("stable_pd", m, k, 1.4 * k * h, h))
 
@@ -368,8 +382,9 @@ def test_undamped_euler_variants_energy():
     """Explicit Euler gains (negative damping), semi-implicit Euler neither gains nor loses."""
     u = np.linspace(0.05, 1.9, 20)
     assert np.all(stability.effective_damping("explicit_euler", u, 0.0).zeta < 0)
-    np.testing.assert_allclose(stability.effective_damping("semi_implicit_euler", u, 0.0).zeta,
-                               0.0, atol=1e-12)
+    np.testing.assert_allclose(
+        stability.effective_damping("semi_implicit_euler", u, 0.0).zeta, 0.0, atol=1e-12
+    )
 
 
 def test_new_functions_reject_bad_input():
@@ -449,8 +464,15 @@ def test_stable_pd_gains_figure():
     for ax, method in ((spd, "stable_pd"), (sie, "semi_implicit_euler")):
         shaded = np.asarray(ax.collections[0].get_array()).reshape(31, 31).astype(bool)
         # bounded: spectral radius at most one (the b = 0 row of semi-implicit Euler is on it)
-        ref = np.array([[hand_radius(method, np.sqrt(kk) / 60, bb / (2 * np.sqrt(kk))) <= 1 + 1e-12
-                         for kk in k] for bb in b])
+        ref = np.array(
+            [
+                [
+                    hand_radius(method, np.sqrt(kk) / 60, bb / (2 * np.sqrt(kk))) <= 1 + 1e-12
+                    for kk in k
+                ]
+                for bb in b
+            ]
+        )
         np.testing.assert_array_equal(shaded, ref)
         assert "(N/m)" in ax.get_xlabel()
     assert "(N·s/m)" in spd.get_ylabel()
@@ -493,27 +515,33 @@ def test_max_time_step_of_semi_implicit_euler_shrinks_with_damping():
     h = stability.max_time_step("semi_implicit_euler", m, k, zeta * 2 * np.sqrt(k * m))
     np.testing.assert_allclose(h, 2 * (np.sqrt(zeta**2 + 1) - zeta) / omega, rtol=1e-14)
     assert h[0] == 2 / omega and np.all(np.diff(h) < 0)
-    np.testing.assert_allclose(h, stability.numeric_limit("semi_implicit_euler", zeta) / omega, rtol=1e-9)
+    np.testing.assert_allclose(
+        h, stability.numeric_limit("semi_implicit_euler", zeta) / omega, rtol=1e-9
+    )
     assert stability.max_time_step("exact", m, k, 1.0) == np.inf
     with pytest.raises(ValueError, match="k must be > 0"):
         stability.max_time_step("semi_implicit_euler", m, 0.0, 1.0)
 
 
 def test_stable_pd_max_stiffness_against_the_spectral_radius_of_its_step():
-    """The step's own coefficients (pdlib.steps), numpy's eigenvalues: stable just below, not above."""
+    """The step's coefficients (pdlib.steps), numpy's eigenvalues: stable just below, not above."""
     from pdlib.steps import update_coefficients
 
     rng = np.random.default_rng(61)
-    for m, b, h in zip(rng.uniform(0.1, 10, 25), rng.uniform(0, 100, 25), 1 / rng.uniform(20, 480, 25)):
+    for m, b, h in zip(
+        rng.uniform(0.1, 10, 25), rng.uniform(0, 100, 25), 1 / rng.uniform(20, 480, 25)
+    ):
         kmax = stability.stable_pd_max_stiffness(m, b, h)
         for factor, stable in ((1 - 1e-6, True), (1 + 1e-6, False)):
             c = update_coefficients("stable_pd", m, factor * kmax, b, h)
-            radius = np.abs(np.linalg.eigvals(np.array([[c.xx, c.xv], [c.vx, c.vv]], dtype=float))).max()
+            radius = np.abs(
+                np.linalg.eigvals(np.array([[c.xx, c.xv], [c.vx, c.vv]], dtype=float))
+            ).max()
             assert (radius < 1) == stable, (m, b, h, factor, radius)
 
 
 def test_stable_pd_gains_figure_draws_the_tlt_line_and_the_cases():
-    """b = k dt is the line of Tan, Liu and Turk's condition; the cases sit where they were asked."""
+    """b = k dt is the line of Tan, Liu and Turk's condition; the cases sit where they are asked."""
     from pdlib.figures.stability import stable_pd_gains_figure
 
     cases = [("A", 40_000.0, 800.0), ("B", 1_000.0, 5.0)]
@@ -522,7 +550,9 @@ def test_stable_pd_gains_figure_draws_the_tlt_line_and_the_cases():
     k_line, b_line = spd.lines[1].get_data()
     np.testing.assert_allclose(b_line, k_line / 60)
     assert k_line.max() == 48_000.0
-    np.testing.assert_allclose(spd.collections[1].get_offsets(), [[40_000.0, 800.0], [1_000.0, 5.0]])
+    np.testing.assert_allclose(
+        spd.collections[1].get_offsets(), [[40_000.0, 800.0], [1_000.0, 5.0]]
+    )
     assert [t.get_text() for t in spd.texts] == ["A", "B"]
     # the critical-damping curve stays last, the stable-PD boundary first
     k_crit, b_crit = spd.lines[-1].get_data()

@@ -78,7 +78,7 @@ def test_end_conditions():
 
 
 def test_vector_keyframes_are_independent_columns():
-    values = np.stack([KEYS_X, 2 * KEYS_X ** 2, -KEYS_X], axis=1)
+    values = np.stack([KEYS_X, 2 * KEYS_X**2, -KEYS_X], axis=1)
     ref = tr.ReferenceMotion(KEYS_T, values)
     assert ref.value_shape == (3,) and ref.n_dof == 3
     t = np.linspace(0.0, 3.0, 31)
@@ -104,21 +104,35 @@ def test_keyframes_are_copied_and_read_only():
 @pytest.mark.parametrize(
     "times, values, kw, match",
     [
-        ([0.0, 1.0, 1.0], [0, 1, 2], {}, r"times must be strictly increasing; times\[2\] = 1.0 "
-                                         r"does not come after times\[1\] = 1.0"),
+        (
+            [0.0, 1.0, 1.0],
+            [0, 1, 2],
+            {},
+            r"times must be strictly increasing; times\[2\] = 1.0 "
+            r"does not come after times\[1\] = 1.0",
+        ),
         ([0.0, 2.0, 1.0], [0, 1, 2], {}, r"times must be strictly increasing; times\[2\]"),
         ([0.0], [1.0], {}, "at least two keyframes are needed, got 1"),
         ([], [], {}, "at least two keyframes are needed, got 0"),
         ([[0.0, 1.0]], [0, 1], {}, "times must be a 1-D array"),
-        ([0.0, 1.0], [0, 1, 2], {}, r"values must have shape \(n_keys,\) or \(n_keys, n_dof\) "
-                                    r"with n_keys = len\(times\) = 2"),
+        (
+            [0.0, 1.0],
+            [0, 1, 2],
+            {},
+            r"values must have shape \(n_keys,\) or \(n_keys, n_dof\) "
+            r"with n_keys = len\(times\) = 2",
+        ),
         ([0.0, 1.0], np.zeros((2, 2, 2)), {}, "values must have shape"),
         ([0.0, 1.0], np.zeros((2, 0)), {}, "values must have shape"),
         ([0.0, np.nan], [0, 1], {}, "times must be finite"),
         ([0.0, 1.0], [0, np.inf], {}, "values must be finite"),
         ([0.0, 1.0], ["a", "b"], {}, "values must be a real number"),
-        ([0.0, 1.0], [0, 1], {"bc_type": "periodic"}, "bc_type must be one of 'not-a-knot', "
-                                                      "'natural', 'clamped'; got 'periodic'"),
+        (
+            [0.0, 1.0],
+            [0, 1],
+            {"bc_type": "periodic"},
+            "bc_type must be one of 'not-a-knot', 'natural', 'clamped'; got 'periodic'",
+        ),
     ],
 )
 def test_reference_bad_input(times, values, kw, match):
@@ -156,8 +170,9 @@ def _held_ivp(ref, m, k, b, sample_dt, feedforward, sample_at, n_per):
             return [y[1], (k * (r - y[0]) + b * (vd - y[1]) + m * ad) / m]
 
         grid = t0 + sample_dt * np.arange(1, n_per + 1) / n_per
-        sol = solve_ivp(rhs, (t0, t0 + sample_dt), state, t_eval=grid, method="DOP853",
-                        rtol=1e-12, atol=1e-13)
+        sol = solve_ivp(
+            rhs, (t0, t0 + sample_dt), state, t_eval=grid, method="DOP853", rtol=1e-12, atol=1e-13
+        )
         xs.extend(sol.y[0])
         state = sol.y[:, -1]
     return np.array(xs)
@@ -168,8 +183,9 @@ def _held_ivp(ref, m, k, b, sample_dt, feedforward, sample_at, n_per):
 def test_exact_tracking_is_the_sampled_data_system(feedforward, sample_at):
     """Sample-and-hold as documented: sample j of the reference drives interval j."""
     ref, m, k, b, dt, sample_dt = keyed(), 1.5, 300.0, 20.0, 0.01, 0.05
-    run = tr.track(ref, m, k, b, dt, sample_dt, feedforward=feedforward, method="exact",
-                   sample_at=sample_at)
+    run = tr.track(
+        ref, m, k, b, dt, sample_dt, feedforward=feedforward, method="exact", sample_at=sample_at
+    )
     expected = _held_ivp(ref, m, k, b, sample_dt, feedforward, sample_at, n_per=5)
     assert run.x.shape == expected.shape == (301,)
     np.testing.assert_allclose(run.x, expected, atol=1e-9)
@@ -206,10 +222,11 @@ def test_acceleration_feedforward_leaves_only_the_half_interval_shift_of_the_hol
     """On a parabola held every T = 10 ms, a spring slow against the hold (omega_0 T = 0.1):
     the error is the hold's shift of half an interval, e = -+ v_ref T / 2, to within 1 %."""
     t = np.linspace(0.0, 1.0, 6)
-    ref = tr.ReferenceMotion(t, 1.5 * t ** 2)  # not-a-knot reproduces the parabola
+    ref = tr.ReferenceMotion(t, 1.5 * t**2)  # not-a-knot reproduces the parabola
     T = 0.01
-    run = tr.track(ref, 1.0, 100.0, 20.0, T / 10, T, "acceleration", method="exact",
-                   sample_at=sample_at)
+    run = tr.track(
+        ref, 1.0, 100.0, 20.0, T / 10, T, "acceleration", method="exact", sample_at=sample_at
+    )
     late = run.t > 0.5  # after the start-up transient
     shift = -sign * run.v_ref[late] * T / 2
     assert np.max(np.abs(run.error[late] - shift)) < 0.01 * np.max(np.abs(shift))
@@ -218,12 +235,14 @@ def test_acceleration_feedforward_leaves_only_the_half_interval_shift_of_the_hol
 def test_velocity_beats_none_on_lag_for_a_range_of_stiffnesses():
     """On a generic keyed motion, at display rate, for critically damped springs of every
     stiffness from soft to stiff: the desired-velocity term shortens the lag."""
-    ref = tr.ReferenceMotion(np.concatenate([KEYS_T, KEYS_T[1:] + 3.0]),
-                             np.concatenate([KEYS_X, KEYS_X[1:]]))
+    ref = tr.ReferenceMotion(
+        np.concatenate([KEYS_T, KEYS_T[1:] + 3.0]), np.concatenate([KEYS_X, KEYS_X[1:]])
+    )
     ks = np.geomspace(20.0, 5000.0, 8)
     for sample_at in tr.SAMPLE_AT:
-        sweep = tr.stiffness_sweep(ref, 1.0, ks, 1 / 240, 1 / 60, sample_at=sample_at,
-                                   max_lag=0.45, start=1.5, stop=5.5)
+        sweep = tr.stiffness_sweep(
+            ref, 1.0, ks, 1 / 240, 1 / 60, sample_at=sample_at, max_lag=0.45, start=1.5, stop=5.5
+        )
         assert np.all(sweep.lag["velocity"] < sweep.lag["none"]), sweep.lag
         assert np.all(np.abs(sweep.lag["velocity"]) < np.abs(sweep.lag["none"]))
         assert np.all(sweep.rms["velocity"] < sweep.rms["none"])
@@ -238,9 +257,15 @@ def test_sampling_at_the_end_leads_by_one_interval():
     """The 'end' targets are the 'start' targets one interval earlier, so the motion is too."""
     ref = swing()
     for ff in tr.FEEDFORWARD:
-        lags = [tr.lag(tr.track(ref, 1.0, 400.0, 40.0, 0.005, 0.02, ff, method="exact",
-                                sample_at=at), max_lag=0.4, start=2.0, stop=6.0)
-                for at in ("start", "end")]
+        lags = [
+            tr.lag(
+                tr.track(ref, 1.0, 400.0, 40.0, 0.005, 0.02, ff, method="exact", sample_at=at),
+                max_lag=0.4,
+                start=2.0,
+                stop=6.0,
+            )
+            for at in ("start", "end")
+        ]
         assert lags[0] - lags[1] == pytest.approx(0.02, abs=1e-5)
 
 
@@ -252,18 +277,27 @@ def test_vector_reference_tracks_each_dof_with_its_own_gains():
     run = tr.track(ref, 1.0, k, b, 0.005, 0.02, feedforward="acceleration")
     assert run.x.shape == (601, 3) and run.x_ref.shape == (601, 3)
     for j in range(3):
-        one = tr.track(tr.ReferenceMotion(KEYS_T, values[:, j]), 1.0, k[j], b[j], 0.005, 0.02,
-                       feedforward="acceleration")
+        one = tr.track(
+            tr.ReferenceMotion(KEYS_T, values[:, j]),
+            1.0,
+            k[j],
+            b[j],
+            0.005,
+            0.02,
+            feedforward="acceleration",
+        )
         np.testing.assert_allclose(run.x[:, j], one.x, rtol=1e-12, atol=1e-13)
     # a column of stiffnesses against a 3-dof reference: batch (n_k, n_dof)
     ks = np.array([[50.0], [500.0]])
-    batch = tr.track(ref, 1.0, ks, pdlib.critical_damping(1.0, ks), 0.005, 0.02, "velocity",
-                     method="exact")
+    batch = tr.track(
+        ref, 1.0, ks, pdlib.critical_damping(1.0, ks), 0.005, 0.02, "velocity", method="exact"
+    )
     assert batch.x.shape == (601, 2, 3) and batch.error.shape == (601, 2, 3)
     assert tr.lag(batch, max_lag=0.3).shape == (2, 3)
     assert tr.rms_error(batch).shape == (2, 3)
-    single = tr.track(ref, 1.0, 500.0, pdlib.critical_damping(1.0, 500.0), 0.005, 0.02, "velocity",
-                      method="exact")
+    single = tr.track(
+        ref, 1.0, 500.0, pdlib.critical_damping(1.0, 500.0), 0.005, 0.02, "velocity", method="exact"
+    )
     np.testing.assert_allclose(batch.x[:, 1], single.x, rtol=1e-12, atol=1e-13)
 
 
@@ -285,15 +319,19 @@ def test_frequency_response_matches_python_control(zeta):
     b = zeta * pdlib.critical_damping(m, k)
     omegas = np.array([0.5, 2.0, 7.0, 20.0])
     den = [m, b, k]
-    systems = {"none": control.tf([k], den), "velocity": control.tf([b, k], den),
-               "acceleration": control.tf(den, den)}
+    systems = {
+        "none": control.tf([k], den),
+        "velocity": control.tf([b, k], den),
+        "acceleration": control.tf(den, den),
+    }
     for mode, sys in systems.items():
         mag, phase, _ = control.frequency_response(sys, omegas)
         phase = np.unwrap(phase)
         h = tr.frequency_response(m, k, b, omegas, mode)
         np.testing.assert_allclose(np.abs(h), mag, rtol=1e-10)
-        np.testing.assert_allclose(tr.frequency_lag(m, k, b, omegas, mode), -phase / omegas,
-                                   rtol=1e-10, atol=1e-14)
+        np.testing.assert_allclose(
+            tr.frequency_lag(m, k, b, omegas, mode), -phase / omegas, rtol=1e-10, atol=1e-14
+        )
 
 
 @pytest.mark.parametrize("zeta", [0.3, 1.0, 2.5])
@@ -302,8 +340,11 @@ def test_simulated_response_matches_python_control(zeta):
     m, k = 1.3, 70.0
     b = zeta * pdlib.critical_damping(m, k)
     den = [m, b, k]
-    systems = {"none": control.tf([k], den), "velocity": control.tf([b, k], den),
-               "acceleration": control.tf(den, den)}
+    systems = {
+        "none": control.tf([k], den),
+        "velocity": control.tf([b, k], den),
+        "acceleration": control.tf(den, den),
+    }
     for mode, sys in systems.items():
         for omega in (0.5, 7.0):
             mag, phase, _ = control.frequency_response(sys, [omega])
@@ -371,7 +412,7 @@ def test_low_frequency_lags():
     m, k, W = 1.0, 400.0, 0.05
     w0, b = 20.0, pdlib.critical_damping(m, k)
     assert tr.frequency_lag(m, k, b, W, "none") == pytest.approx(2 / w0, rel=1e-5)
-    assert tr.frequency_lag(m, k, b, W, "velocity") == pytest.approx(2 * W ** 2 / w0 ** 3, rel=1e-4)
+    assert tr.frequency_lag(m, k, b, W, "velocity") == pytest.approx(2 * W**2 / w0**3, rel=1e-4)
     assert tr.frequency_lag(m, k, b, W, "acceleration") == 0.0
 
 
@@ -380,8 +421,8 @@ def test_low_frequency_lags():
 def test_stiffness_for_error_matches_the_closed_forms(m, omega, eps):
     """Critically damped, no hold: |H - 1| = Omega^2 / (Omega^2 + w0^2) with velocity feedforward,
     Omega sqrt(Omega^2 + 4 w0^2) / (Omega^2 + w0^2) without; solved for w0^2 by hand."""
-    k_vel = m * omega ** 2 * (1 - eps) / eps
-    k_none = m * omega ** 2 * (2 + np.sqrt(4 - 3 * eps ** 2) - eps ** 2) / eps ** 2
+    k_vel = m * omega**2 * (1 - eps) / eps
+    k_none = m * omega**2 * (2 + np.sqrt(4 - 3 * eps**2) - eps**2) / eps**2
     assert tr.stiffness_for_error(m, omega, eps, "velocity") == pytest.approx(k_vel, rel=1e-10)
     assert tr.stiffness_for_error(m, omega, eps, "none") == pytest.approx(k_none, rel=1e-10)
 
@@ -403,7 +444,7 @@ def test_stiffness_for_error_below_the_holds_own_error():
     hold_only = abs(tr.frequency_response(1.0, 1.0, 2.0, W, "acceleration", T) - 1)
     target = 0.2 * hold_only
     k = tr.stiffness_for_error(1.0, W, target, "none", sample_dt=T)
-    scan = np.geomspace(W ** 2, k, 20001)[:-1]
+    scan = np.geomspace(W**2, k, 20001)[:-1]
     errors = np.abs(tr.frequency_response(1.0, scan, 2 * np.sqrt(scan), W, "none", T) - 1)
     assert np.all(errors > target)  # nothing softer reaches it
     h = tr.frequency_response(1.0, k, 2 * np.sqrt(k), W, "none", T)
@@ -412,14 +453,19 @@ def test_stiffness_for_error_below_the_holds_own_error():
     with pytest.raises(ValueError, match="no stiffness"):
         tr.stiffness_for_error(1.0, W, target, "none", sample_dt=T, sample_at="start")
 
+
 @pytest.mark.parametrize(
     "kw, match",
     [
         (dict(feedforward="acceleration"), "feedforward must be one of 'none', 'velocity'"),
-        (dict(error=0.01, sample_dt=0.1, sample_at="start"),
-         "no stiffness between m \\* omega\\*\\*2 = 1 and k_max"),
-        (dict(error=0.01, feedforward="velocity", sample_dt=0.1),
-         "no stiffness between m \\* omega\\*\\*2 = 1 and k_max"),
+        (
+            dict(error=0.01, sample_dt=0.1, sample_at="start"),
+            "no stiffness between m \\* omega\\*\\*2 = 1 and k_max",
+        ),
+        (
+            dict(error=0.01, feedforward="velocity", sample_dt=0.1),
+            "no stiffness between m \\* omega\\*\\*2 = 1 and k_max",
+        ),
         (dict(error=0.0), "error must be > 0"),
         (dict(k_max=0.5), "k_max must be > m \\* omega\\*\\*2"),
         (dict(m=[1.0, 2.0]), "m must be a scalar"),
@@ -475,13 +521,15 @@ def test_error_measures_against_numpy():
     run = tr.track(keyed(), 1.0, 100.0, 20.0, 0.001, 0.01, method="exact")
     err = run.x - keyed().position(run.t)
     span = run.t[-1] - run.t[0]
-    assert tr.rms_error(run) == pytest.approx(np.sqrt(np.trapezoid(err ** 2, run.t) / span),
-                                              rel=1e-12)
+    assert tr.rms_error(run) == pytest.approx(
+        np.sqrt(np.trapezoid(err**2, run.t) / span), rel=1e-12
+    )
     assert tr.max_error(run) == pytest.approx(np.max(np.abs(err)), rel=1e-12)
     sel = (run.t >= 1.0) & (run.t <= 2.0)
     assert tr.rms_error(run, 1.0, 2.0) == pytest.approx(
         np.sqrt(np.trapezoid(err[sel] ** 2, run.t[sel]) / (run.t[sel][-1] - run.t[sel][0])),
-        rel=1e-12)
+        rel=1e-12,
+    )
     assert tr.max_error(run, 1.0, 2.0) == pytest.approx(np.max(np.abs(err[sel])), rel=1e-12)
     assert tr.max_error(run) >= tr.rms_error(run) > 0
 
@@ -531,15 +579,23 @@ GOOD = dict(m=1.0, k=100.0, b=20.0, dt=0.01, sample_dt=0.05)
     "change, match",
     [
         (dict(sample_dt=0.005), r"sample_dt must be >= dt .*got sample_dt = 0.005, dt = 0.01"),
-        (dict(sample_dt=0.025), r"sample_dt must be a whole number of steps dt; got "
-                                r"sample_dt / dt = 2.5"),
-        (dict(feedforward="full"), "feedforward must be one of 'none', 'velocity', "
-                                   "'acceleration'; got 'full'"),
+        (
+            dict(sample_dt=0.025),
+            r"sample_dt must be a whole number of steps dt; got "
+            r"sample_dt / dt = 2.5",
+        ),
+        (
+            dict(feedforward="full"),
+            "feedforward must be one of 'none', 'velocity', 'acceleration'; got 'full'",
+        ),
         (dict(feedforward=None), "feedforward must be one of"),
         (dict(method="verlet"), "method must be one of"),
         (dict(sample_at="middle"), "sample_at must be one of 'end', 'start'; got 'middle'"),
-        (dict(sample_dt=5.0), r"the reference lasts 3.0 s, less than one sample interval "
-                              r"sample_dt = 5.0 s"),
+        (
+            dict(sample_dt=5.0),
+            r"the reference lasts 3.0 s, less than one sample interval "
+            r"sample_dt = 5.0 s",
+        ),
         (dict(k=0.0, feedforward="acceleration"), "k must be > 0 with feedforward='acceleration'"),
         (dict(m=0.0), "m must be > 0, got 0.0"),
         (dict(k=-1.0), "k must be >= 0, got -1.0"),
@@ -547,14 +603,20 @@ GOOD = dict(m=1.0, k=100.0, b=20.0, dt=0.01, sample_dt=0.05)
         (dict(dt=0.0), "dt must be > 0, got 0.0"),
         (dict(dt=[0.01, 0.02]), "dt must be a scalar"),
         (dict(sample_dt=-1.0), "sample_dt must be > 0"),
-        (dict(k=np.ones(2)), r"m, k, b \(shapes \(\), \(2,\), \(\)\) do not broadcast with the "
-                             r"reference's value shape \(3,\)"),
+        (
+            dict(k=np.ones(2)),
+            r"m, k, b \(shapes \(\), \(2,\), \(\)\) do not broadcast with the "
+            r"reference's value shape \(3,\)",
+        ),
         (dict(x0=np.nan), "x0 must be finite"),
     ],
 )
 def test_track_bad_input(change, match):
-    ref = tr.ReferenceMotion(KEYS_T, np.stack([KEYS_X] * 3, axis=1)) if "k" in change and \
-        np.ndim(change["k"]) else keyed()
+    ref = (
+        tr.ReferenceMotion(KEYS_T, np.stack([KEYS_X] * 3, axis=1))
+        if "k" in change and np.ndim(change["k"])
+        else keyed()
+    )
     args = dict(GOOD)
     args.update(change)
     with pytest.raises(ValueError, match=match):
@@ -562,8 +624,9 @@ def test_track_bad_input(change, match):
 
 
 def test_track_needs_a_reference_motion():
-    with pytest.raises(ValueError, match="reference must be a pdlib.tracking.ReferenceMotion, "
-                                         "got ndarray"):
+    with pytest.raises(
+        ValueError, match="reference must be a pdlib.tracking.ReferenceMotion, got ndarray"
+    ):
         tr.track(KEYS_X, **GOOD)
 
 
@@ -604,18 +667,41 @@ def test_track_validates_each_argument_once(monkeypatch):
                 return fn(*args, **kwargs)
             finally:
                 depth[0] -= 1
+
         return wrapper
 
-    helpers = [name for name, fn in inspect.getmembers(_validate, inspect.isfunction)
-               if not name.startswith("_") and fn.__module__ == _validate.__name__]
-    for name in ("real_array", "positive", "nonnegative", "time_step", "step_count", "one_of",
-                 "scalar", "particle"):
+    helpers = [
+        name
+        for name, fn in inspect.getmembers(_validate, inspect.isfunction)
+        if not name.startswith("_") and fn.__module__ == _validate.__name__
+    ]
+    for name in (
+        "real_array",
+        "positive",
+        "nonnegative",
+        "time_step",
+        "step_count",
+        "one_of",
+        "scalar",
+        "particle",
+    ):
         assert name in helpers
     for name in helpers:
         monkeypatch.setattr(_validate, name, recording(name, getattr(_validate, name)))
 
-    run = tr.track(ref, m=1.5, k=300.0, b=20.0, dt=0.01, sample_dt=0.05, feedforward="velocity",
-                   method="exact", sample_at="start", x0=0.1, v0=-0.2)
+    run = tr.track(
+        ref,
+        m=1.5,
+        k=300.0,
+        b=20.0,
+        dt=0.01,
+        sample_dt=0.05,
+        feedforward="velocity",
+        method="exact",
+        sample_at="start",
+        x0=0.1,
+        v0=-0.2,
+    )
     arguments = [p for p in inspect.signature(tr.track).parameters if p != "reference"]
     assert record == Counter(arguments), record
     assert run.x.shape == (301,) and run.x[0] == 0.1 and run.v[0] == -0.2
@@ -671,12 +757,13 @@ def test_feedforward_figure_draws_the_sweep():
 
 @pytest.mark.parametrize("m, k, b", [(1.0, 4.0, 4.0), (2.0, 30.0, 3.0), (0.5, 10.0, 12.0)])
 def test_ramp_lag_is_the_late_gap_of_an_exact_simulation(m, k, b):
-    """Integrated exactly with the ramp held at the middle of each step: the gap tends to b c / k."""
+    """Integrated exactly, the ramp held at the middle of each step: the gap tends to b c / k."""
     speed, dt = -1.7, 1e-3
     steps = int(round(40 * max(b / k, 2 * m / b, np.sqrt(m / k)) / dt))
     t_mid = (np.arange(steps) + 0.5) * dt
-    run = pdlib.simulate(m, k, b, x0=0.3, v0=0.0, dt=dt, steps=steps, method="exact",
-                         x_d=speed * t_mid)
+    run = pdlib.simulate(
+        m, k, b, x0=0.3, v0=0.0, dt=dt, steps=steps, method="exact", x_d=speed * t_mid
+    )
     gap = speed * run.t[-1] - run.x[-1]
     assert tr.ramp_lag(m, k, b, speed) == pytest.approx(gap, rel=1e-6)
 
@@ -688,20 +775,29 @@ def test_ramp_lag_against_sympy():
         ode = sp.Eq(m * x(t).diff(t, 2) + b * x(t).diff(t) + k * (x(t) - c * t), 0)
         sol = sp.dsolve(ode, ics={x(0): 0, x(t).diff(t).subs(t, 0): 0}).rhs
         late = sp.limit(c * t - sol, t, sp.oo)
-        assert float(late) == pytest.approx(tr.ramp_lag(float(m), float(k), float(b), float(c)), rel=1e-14)
+        assert float(late) == pytest.approx(
+            tr.ramp_lag(float(m), float(k), float(b), float(c)), rel=1e-14
+        )
 
 
 def test_ramp_lag_is_the_low_frequency_lag_time_the_speed():
     m, k, b, speed = 1.3, 25.0, 4.0, 0.8
     slow = tr.frequency_lag(m, k, b, 1e-4, "none")
     assert tr.ramp_lag(m, k, b, speed) == pytest.approx(speed * slow, rel=1e-6)
-    np.testing.assert_allclose(tr.ramp_lag(m, [1.0, 2.0], b, [[1.0], [-1.0]]),
-                               [[4.0, 2.0], [-4.0, -2.0]])
+    np.testing.assert_allclose(
+        tr.ramp_lag(m, [1.0, 2.0], b, [[1.0], [-1.0]]), [[4.0, 2.0], [-4.0, -2.0]]
+    )
 
 
-@pytest.mark.parametrize("kw, match", [(dict(k=0.0), "k must be > 0"), (dict(b=0.0), "b must be > 0"),
-                                       (dict(m=-1.0), "m must be > 0"),
-                                       (dict(speed=np.nan), "speed must be finite")])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        (dict(k=0.0), "k must be > 0"),
+        (dict(b=0.0), "b must be > 0"),
+        (dict(m=-1.0), "m must be > 0"),
+        (dict(speed=np.nan), "speed must be finite"),
+    ],
+)
 def test_ramp_lag_bad_input(kw, match):
     args = dict(m=1.0, k=4.0, b=4.0, speed=1.0)
     args.update(kw)
@@ -710,11 +806,13 @@ def test_ramp_lag_bad_input(kw, match):
 
 
 def test_feedforward_target_applies_the_force_of_the_acceleration_law():
-    """On the reference (x = r, v = r'), both laws push with m r'': the force that keeps it there."""
+    """On the reference (x = r, v = r'), both laws push with m r'', the force keeping it there."""
     rng = np.random.default_rng(40)
     r, r_dot, r_ddot = rng.uniform(-2, 2, (3, 50))
     m, k, b = rng.uniform(0.2, 5, 50), rng.uniform(0.5, 300, 50), rng.uniform(0, 30, 50)
-    folded = pdlib.model.pd_force(r, r_dot, tr.feedforward_target(r, r_dot, r_ddot, m, k, b), 0.0, k, b)
+    folded = pdlib.model.pd_force(
+        r, r_dot, tr.feedforward_target(r, r_dot, r_ddot, m, k, b), 0.0, k, b
+    )
     law = pdlib.model.pd_force(r, r_dot, r + m * r_ddot / k, r_dot, k, b)  # track's "acceleration"
     np.testing.assert_allclose(folded, m * r_ddot, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(law, m * r_ddot, rtol=1e-12, atol=1e-12)
@@ -724,13 +822,17 @@ def test_feedforward_target_gives_the_trajectory_of_tracks_acceleration_law():
     """Fed the same held samples, the folded target and track's law are the same constant force."""
     m, k, b = 1.5, 400.0, 30.0
     ref = keyed()
-    run = tr.track(ref, m, k, b, dt=0.001, sample_dt=0.01, feedforward="acceleration", method="exact")
+    run = tr.track(
+        ref, m, k, b, dt=0.001, sample_dt=0.01, feedforward="acceleration", method="exact"
+    )
     samples = np.repeat(run.t_samples, run.n_sub)
-    target = tr.feedforward_target(ref.position(samples), ref.velocity(samples),
-                                   ref.acceleration(samples), m, k, b)
+    target = tr.feedforward_target(
+        ref.position(samples), ref.velocity(samples), ref.acceleration(samples), m, k, b
+    )
     np.testing.assert_allclose(k * target, k * run.x_d + b * run.v_d, rtol=1e-12, atol=1e-9)
-    again = pdlib.simulate(m, k, b, run.x[0], run.v[0], run.dt, len(samples), method="exact",
-                           x_d=target)
+    again = pdlib.simulate(
+        m, k, b, run.x[0], run.v[0], run.dt, len(samples), method="exact", x_d=target
+    )
     np.testing.assert_allclose(again.x, run.x, rtol=1e-9, atol=1e-11)
 
 
@@ -746,17 +848,30 @@ def test_feedforward_target_follows_the_reference_exactly():
         return [y[1], (-k * (y[0] - x_d) - b * y[1]) / m]
 
     t = np.linspace(0.0, 5.0, 501)
-    sol = solve_ivp(rhs, (0.0, 5.0), list(r(0.0)[:2]), t_eval=t, method="DOP853", rtol=1e-12,
-                    atol=1e-12)
+    sol = solve_ivp(
+        rhs, (0.0, 5.0), list(r(0.0)[:2]), t_eval=t, method="DOP853", rtol=1e-12, atol=1e-12
+    )
     assert np.max(np.abs(sol.y[0] - r(t)[0])) < 1e-8
-    lagging = solve_ivp(lambda s, y: [y[1], (-k * (y[0] - r(s)[0]) - b * y[1]) / m], (0.0, 5.0),
-                        list(r(0.0)[:2]), t_eval=t, rtol=1e-10, atol=1e-12)
+    lagging = solve_ivp(
+        lambda s, y: [y[1], (-k * (y[0] - r(s)[0]) - b * y[1]) / m],
+        (0.0, 5.0),
+        list(r(0.0)[:2]),
+        t_eval=t,
+        rtol=1e-10,
+        atol=1e-12,
+    )
     assert np.max(np.abs(lagging.y[0] - r(t)[0])) > 1e-2  # without it the particle trails
 
 
-@pytest.mark.parametrize("kw, match", [(dict(k=0.0), "k must be > 0"), (dict(b=-1.0), "b must be >= 0"),
-                                       (dict(r_dot=np.zeros(3)), "cannot be broadcast"),
-                                       (dict(r="x"), "r must be a real number")])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        (dict(k=0.0), "k must be > 0"),
+        (dict(b=-1.0), "b must be >= 0"),
+        (dict(r_dot=np.zeros(3)), "cannot be broadcast"),
+        (dict(r="x"), "r must be a real number"),
+    ],
+)
 def test_feedforward_target_bad_input(kw, match):
     args = dict(r=np.zeros(2), r_dot=np.ones(2), r_ddot=np.zeros(2), m=1.0, k=4.0, b=4.0)
     args.update(kw)

@@ -57,12 +57,16 @@ def as_reference(reference) -> Callable:
     >>> [a.round(6).tolist() for a in ref(0.5)]
     [[0.5, 1.0], [1.5, 3.0], [0.0, 0.0]]
     """
-    if all(callable(getattr(reference, name, None))
-           for name in ("position", "velocity", "acceleration")):
-        _check_dims(np.shape(reference.position(reference.start if hasattr(reference, "start")
-                                                else 0.0)))
-        return _last_time_memo(lambda t: (reference.position(t), reference.velocity(t),
-                                          reference.acceleration(t)))
+    if all(
+        callable(getattr(reference, name, None))
+        for name in ("position", "velocity", "acceleration")
+    ):
+        _check_dims(
+            np.shape(reference.position(reference.start if hasattr(reference, "start") else 0.0))
+        )
+        return _last_time_memo(
+            lambda t: (reference.position(t), reference.velocity(t), reference.acceleration(t))
+        )
     if callable(reference) and hasattr(reference, "derivative"):
         _check_dims(np.shape(reference(reference.x[0] if hasattr(reference, "x") else 0.0)))
         return lambda t: (reference(t), reference(t, 1), reference(t, 2))
@@ -74,9 +78,11 @@ def as_reference(reference) -> Callable:
     pose = joints("reference", reference)
     _check_dims(pose.shape)
     zero = np.zeros(2)
-    return lambda t: (np.broadcast_to(pose, np.shape(t) + (2,)),
-                      np.broadcast_to(zero, np.shape(t) + (2,)),
-                      np.broadcast_to(zero, np.shape(t) + (2,)))
+    return lambda t: (
+        np.broadcast_to(pose, np.shape(t) + (2,)),
+        np.broadcast_to(zero, np.shape(t) + (2,)),
+        np.broadcast_to(zero, np.shape(t) + (2,)),
+    )
 
 
 def _last_time_memo(evaluate):
@@ -100,8 +106,10 @@ def _last_time_memo(evaluate):
 
 def _check_dims(shape):
     if tuple(shape) != (2,):
-        raise ValueError(f"the reference must give 2 joint angles at a time (shape (2,)), "
-                         f"gives shape {tuple(shape)}")
+        raise ValueError(
+            f"the reference must give 2 joint angles at a time (shape (2,)), "
+            f"gives shape {tuple(shape)}"
+        )
 
 
 def _gains(kp, kd):
@@ -109,8 +117,10 @@ def _gains(kp, kd):
     kd = _validate.nonnegative("kd", kd)
     for name, value in (("kp", kp), ("kd", kd)):
         if value.shape not in ((), (2,)):
-            raise ValueError(f"{name} must be a scalar or one gain per joint (shape (2,)), "
-                             f"got shape {value.shape}")
+            raise ValueError(
+                f"{name} must be a scalar or one gain per joint (shape (2,)), "
+                f"got shape {value.shape}"
+            )
     return np.broadcast_to(kp, (2,)).copy(), np.broadcast_to(kd, (2,)).copy()
 
 
@@ -125,8 +135,10 @@ def _frequency_and_ratio(omega, zeta):
     zeta = _validate.nonnegative("zeta", zeta)
     for name, value in (("omega", omega), ("zeta", zeta)):
         if value.shape not in ((), (2,)):
-            raise ValueError(f"{name} must be a scalar or one value per joint (shape (2,)), "
-                             f"got shape {value.shape}")
+            raise ValueError(
+                f"{name} must be a scalar or one value per joint (shape (2,)), "
+                f"got shape {value.shape}"
+            )
     return omega, zeta
 
 
@@ -174,7 +186,7 @@ def joint_gains(arm, q, omega, zeta=1.0):
 
 
 def inertia_scaled_gains(inertia, zeta, omega):
-    """PD gains that give a joint of this inertia the damping ratio ``zeta`` and frequency ``omega``.
+    """PD gains giving a joint of this inertia the damping ratio ``zeta`` and frequency ``omega``.
 
     The joint is the particle of the earlier chapters with mass :math:`I`: its natural
     frequency :math:`\\sqrt{k/I}` is ``omega`` for :math:`k = I\\omega^2`, and its damping ratio
@@ -245,8 +257,8 @@ def independent_pd(reference, kp, kd) -> Controller:
 def inertia_scaled_pd(model, reference, omega, zeta=1.0) -> Controller:
     """PD with gains rescaled by each joint's inertia in the current pose.
 
-    :math:`\\tau_i = k_i(q)\\,e_i + b_i(q)\\,\\dot e_i` with :math:`k_i(q) = \\omega^2 M_{ii}(q)` and
-    :math:`b_i(q) = 2\\zeta\\omega M_{ii}(q)`: the gains of :func:`joint_gains`, recomputed at
+    :math:`\\tau_i = k_i(q)\\,e_i + b_i(q)\\,\\dot e_i` with :math:`k_i(q) = \\omega^2 M_{ii}(q)`
+    and :math:`b_i(q) = 2\\zeta\\omega M_{ii}(q)`: the gains of :func:`joint_gains`, recomputed at
     every call for the pose ``q`` the arm is in. Each joint, taken alone with the inertia
     :math:`M_{ii}(q)`, is then a spring of damping ratio ``zeta`` and natural frequency ``omega``
     in every pose. No gravity torque and no feedforward are added: the coupling through
@@ -317,7 +329,8 @@ def gravity_compensated_pd(model, reference, kp, kd) -> Controller:
 
 
 def computed_torque(model, reference, kp, kd) -> Controller:
-    """Inverse-dynamics control :math:`\\tau = M(q)(\\ddot q_d + K_p e + K_d \\dot e) + C\\dot q + G`.
+    """Inverse-dynamics control,
+    :math:`\\tau = M(q)(\\ddot q_d + K_p e + K_d \\dot e) + C\\dot q + G`.
 
     With ``model`` equal to the simulated arm, each joint's error :math:`e = q_d - q` obeys
     :math:`\\ddot e + K_d \\dot e + K_p e = 0`, the particle of the earlier chapters with unit
@@ -386,8 +399,10 @@ def tracking_error(reference, t, q):
     t = _validate.real_array("t", t)
     q = joints("q", q)
     if t.ndim != 1 or q.shape[0] != t.shape[0]:
-        raise ValueError(f"q must have one row per time in t (time first); got t of shape "
-                         f"{t.shape} and q of shape {q.shape}")
+        raise ValueError(
+            f"q must have one row per time in t (time first); got t of shape "
+            f"{t.shape} and q of shape {q.shape}"
+        )
     q_d = np.asarray(ref(t)[0], float)
     q_d = q_d.reshape(q_d.shape[:1] + (1,) * (q.ndim - 2) + (2,))
     return q_d - q

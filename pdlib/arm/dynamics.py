@@ -123,10 +123,22 @@ def equations() -> ArmEquations:
     bias = plain(-lagrange.forcing.subs(torques))
     gravity = bias.subs({s_u1: 0, s_u2: 0})
     q, qd = (s_q1, s_q2), (s_u1, s_u2)
-    # Christoffel symbols of the first kind: C_kj = sum_i (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k) qd_i / 2
-    coriolis = sp.Matrix(2, 2, lambda k, j: sp.trigsimp(sp.expand(sum(
-        (mass[k, j].diff(q[i]) + mass[k, i].diff(q[j]) - mass[i, j].diff(q[k])) * qd[i] / 2
-        for i in range(2)))))
+    # Christoffel symbols of the first kind:
+    # C_kj = sum_i (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k) qd_i / 2
+    coriolis = sp.Matrix(
+        2,
+        2,
+        lambda k, j: sp.trigsimp(
+            sp.expand(
+                sum(
+                    (mass[k, j].diff(q[i]) + mass[k, i].diff(q[j]) - mass[i, j].diff(q[k]))
+                    * qd[i]
+                    / 2
+                    for i in range(2)
+                )
+            )
+        ),
+    )
     kinetic = plain(link1.kinetic_energy(ground) + link2.kinetic_energy(ground))
     potential = plain(link1.potential_energy + link2.potential_energy)
     points = {
@@ -134,8 +146,9 @@ def equations() -> ArmEquations:
         for name, point in (("elbow", elbow), ("hand", hand), ("com1", com1), ("com2", com2))
     }
     params = dict(zip(PARAMETERS, (m1, m2, l1, l2, c1, c2, I1, I2, g)))
-    return ArmEquations(q, qd, (tau1, tau2), params, mass, coriolis, gravity, bias,
-                        kinetic, potential, points)
+    return ArmEquations(
+        q, qd, (tau1, tau2), params, mass, coriolis, gravity, bias, kinetic, potential, points
+    )
 
 
 class _Numeric(NamedTuple):
@@ -260,33 +273,37 @@ class TwoLinkArm:
         return tuple(self.parameters[p] for p in PARAMETERS)
 
     def mass_matrix_unchecked(self, q):
-        """:meth:`mass_matrix` of a joint array; arguments are trusted: validated by the caller."""
+        """:meth:`mass_matrix` of a joint array; arguments trusted (caller-validated)."""
         shape = q.shape[:-1]
         return _stack(_numeric().mass(q[..., 0], q[..., 1], 0.0, 0.0, *self._p), shape, (2, 2))
 
     def _coriolis(self, q, qd):
         shape = np.broadcast_shapes(q.shape, qd.shape)[:-1]
-        return _stack(_numeric().coriolis(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self._p),
-                      shape, (2, 2))
+        return _stack(
+            _numeric().coriolis(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self._p),
+            shape,
+            (2, 2),
+        )
 
     def gravity_torque_unchecked(self, q):
-        """:meth:`gravity_torque` of a joint array; arguments are trusted: validated by the caller."""
+        """:meth:`gravity_torque` of a joint array; arguments trusted (caller-validated)."""
         shape = q.shape[:-1]
         return _stack(_numeric().gravity(q[..., 0], q[..., 1], 0.0, 0.0, *self._p), shape, (2,))
 
     def _bias(self, q, qd):
         shape = np.broadcast_shapes(q.shape, qd.shape)[:-1]
-        return _stack(_numeric().bias(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self._p),
-                      shape, (2,))
+        return _stack(
+            _numeric().bias(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self._p), shape, (2,)
+        )
 
     def forward_dynamics_unchecked(self, q, qd, tau):
-        """:meth:`forward_dynamics` of joint arrays; arguments are trusted: validated by the caller."""
+        """:meth:`forward_dynamics` of joint arrays; arguments trusted (caller-validated)."""
         mass = self.mass_matrix_unchecked(q)
         rhs = tau - self._bias(q, qd)
         return np.linalg.solve(mass, rhs[..., None])[..., 0]
 
     def inverse_dynamics_unchecked(self, q, qd, qdd):
-        """:meth:`inverse_dynamics` of joint arrays; arguments are trusted: validated by the caller."""
+        """:meth:`inverse_dynamics` of joint arrays; arguments trusted (caller-validated)."""
         return _matvec(self.mass_matrix_unchecked(q), qdd) + self._bias(q, qd)
 
     def _energy(self, q, qd):
@@ -307,7 +324,7 @@ class TwoLinkArm:
         return self.mass_matrix_unchecked(joints("q", q))
 
     def coriolis_matrix(self, q, qd):
-        """Coriolis and centrifugal matrix :math:`C(q, \\dot q)` (Christoffel symbols), ``(..., 2, 2)``.
+        """Coriolis and centrifugal matrix :math:`C(q, \\dot q)`, shape ``(..., 2, 2)``.
 
         With this factorisation :math:`\\dot M - 2C` is skew-symmetric.
 
@@ -320,7 +337,7 @@ class TwoLinkArm:
         return self._coriolis(joints("q", q), joints("qd", qd))
 
     def gravity_torque(self, q):
-        """Gravity term :math:`G(q)` (N m): the torques that hold the arm still at ``q``, ``(..., 2)``.
+        """Gravity term :math:`G(q)` (N m): torques that hold the arm still at ``q``, ``(..., 2)``.
 
         Examples
         --------
@@ -377,8 +394,9 @@ class TwoLinkArm:
         """
         q, qd = joints("q", q), joints("qd", qd)
         shape = np.broadcast_shapes(q.shape, qd.shape)[:-1]
-        return _stack(_numeric().kinetic(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self._p),
-                      shape, ())
+        return _stack(
+            _numeric().kinetic(q[..., 0], q[..., 1], qd[..., 0], qd[..., 1], *self._p), shape, ()
+        )
 
     def potential_energy(self, q):
         """Gravitational potential energy (J) relative to the shoulder's height, shape ``(...)``.
@@ -389,7 +407,9 @@ class TwoLinkArm:
         0.0
         """
         q = joints("q", q)
-        return _stack(_numeric().potential(q[..., 0], q[..., 1], 0.0, 0.0, *self._p), q.shape[:-1], ())
+        return _stack(
+            _numeric().potential(q[..., 0], q[..., 1], 0.0, 0.0, *self._p), q.shape[:-1], ()
+        )
 
     def energy(self, q, qd):
         """Total mechanical energy (J), conserved by the free arm (no torque).
@@ -422,4 +442,3 @@ class TwoLinkArm:
 def _matvec(mat, vec):
     """Stacked ``mat @ vec`` for (..., 2, 2) and (..., 2)."""
     return np.einsum("...ij,...j->...i", mat, vec)
-

@@ -93,8 +93,10 @@ def simulate(arm, controller, q0, qd0, dt, steps, method="rk4") -> ArmTrajectory
 
     tau0 = np.asarray(controller(0.0, q0, qd0), dtype=float)
     if tau0.shape != q0.shape:
-        raise ValueError(f"controller must return torques of the state's shape {q0.shape}, "
-                         f"got shape {tau0.shape}")
+        raise ValueError(
+            f"controller must return torques of the state's shape {q0.shape}, "
+            f"got shape {tau0.shape}"
+        )
 
     t = np.arange(steps + 1) * h
     q = np.empty((steps + 1,) + q0.shape)
@@ -104,6 +106,7 @@ def simulate(arm, controller, q0, qd0, dt, steps, method="rk4") -> ArmTrajectory
     accel = arm.forward_dynamics_unchecked
     with np.errstate(over="ignore", invalid="ignore"):
         if method == "rk4":
+
             def f(tn, qn, qdn):
                 return qdn, accel(qn, qdn, controller(tn, qn, qdn))
 
@@ -123,7 +126,10 @@ def simulate(arm, controller, q0, qd0, dt, steps, method="rk4") -> ArmTrajectory
                 tau[n + 1] = controller(t[n + 1], q[n + 1], qd[n + 1])
     bad = ~(np.isfinite(q).all(axis=tuple(range(1, q.ndim))))
     if bad.any():
-        warnings.warn(f"the arm's state stopped being finite at t = {t[np.argmax(bad)]:g} s: the "
-                      f"step dt = {h:g} s is too large for this controller", RuntimeWarning,
-                      stacklevel=2)
+        warnings.warn(
+            f"the arm's state stopped being finite at t = {t[np.argmax(bad)]:g} s: the "
+            f"step dt = {h:g} s is too large for this controller",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     return ArmTrajectory(t, q, qd, tau)

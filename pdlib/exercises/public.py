@@ -20,9 +20,22 @@ from .publish import SETTINGS_FILE, apply_settings, load_settings, student_optio
 from .student import BEGIN, END, write_student_versions
 
 #: Top-level entries that are not part of the book's sources.
-NOT_BOOK = {".git", ".venv", "_build", ".jupyter_cache", ".pytest_cache", ".hypothesis", "pdlib",
-            "tests", "benchmarks", "exercises", "__pycache__", ".ci", "pdlib.egg-info",
-            "node_modules"}
+NOT_BOOK = {
+    ".git",
+    ".venv",
+    "_build",
+    ".jupyter_cache",
+    ".pytest_cache",
+    ".hypothesis",
+    "pdlib",
+    "tests",
+    "benchmarks",
+    "exercises",
+    "__pycache__",
+    ".ci",
+    "pdlib.egg-info",
+    "node_modules",
+}
 
 
 def stage_public(root, destination) -> Path:
@@ -31,16 +44,26 @@ def stage_public(root, destination) -> Path:
     if not (root / "_config.yml").is_file():
         raise ValueError(f"{root} is not the book's root (no _config.yml)")
     inside = destination == root or root in destination.parents
-    if inside and destination.parts[len(root.parts):][:1] != ("_build",):
-        raise ValueError(f"destination must be outside the book's sources (or under _build/), "
-                         f"got {destination}")
+    if inside and destination.parts[len(root.parts) :][:1] != ("_build",):
+        raise ValueError(
+            f"destination must be outside the book's sources (or under _build/), got {destination}"
+        )
     if destination.exists():
         shutil.rmtree(destination)
-    shutil.copytree(root, destination, ignore=lambda d, names: [
-        n for n in names if (Path(d) == root and n in NOT_BOOK) or n in ("__pycache__", ".ipynb_checkpoints")])
+    shutil.copytree(
+        root,
+        destination,
+        ignore=lambda d, names: [
+            n
+            for n in names
+            if (Path(d) == root and n in NOT_BOOK) or n in ("__pycache__", ".ipynb_checkpoints")
+        ],
+    )
     settings = load_settings(root) if (root / SETTINGS_FILE).is_file() else None
     write_student_versions(root / "exercises", destination / "exercises", site=True)
-    write_student_versions(root / "exercises", destination / "_build" / "student", **student_options(root))
+    write_student_versions(
+        root / "exercises", destination / "_build" / "student", **student_options(root)
+    )
     config_path = destination / "_config.yml"
     config = yaml.safe_load(config_path.read_text())
     if settings is not None:
@@ -106,10 +129,21 @@ def find_solutions_in_site(site_dir, exercises_dir) -> list[tuple[str, str]]:
     found = []
     for path in sorted(Path(site_dir).rglob("*")):
         rel = path.relative_to(site_dir)
-        if rel.parts[:1] == ("_static",) and (assets / Path(*rel.parts[1:])).is_file() \
-                and (assets / Path(*rel.parts[1:])).read_bytes() == path.read_bytes():
+        if (
+            rel.parts[:1] == ("_static",)
+            and (assets / Path(*rel.parts[1:])).is_file()
+            and (assets / Path(*rel.parts[1:])).read_bytes() == path.read_bytes()
+        ):
             continue
-        if path.is_file() and path.suffix in {".html", ".ipynb", ".txt", ".js", ".json", ".md", ".py"}:
+        if path.is_file() and path.suffix in {
+            ".html",
+            ".ipynb",
+            ".txt",
+            ".js",
+            ".json",
+            ".md",
+            ".py",
+        }:
             text = _readable_text(path)
             found += [(str(path), line) for line in secret if line in text]
     return found

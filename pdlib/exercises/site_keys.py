@@ -167,12 +167,14 @@ def _prefix(question, values) -> str:
     common = 0
     while common < min(len(m1), len(m2)) and m1[common] == m2[common]:
         common += 1
-    places = [i for i in range(max(0, common - len(s1)), common + 1)
-              if m1.startswith(s1, i) and m2.startswith(s2, i)
-              and m1[i + len(s1):] == m2[i + len(s2):]]
+    places = [
+        i
+        for i in range(max(0, common - len(s1)), common + 1)
+        if m1.startswith(s1, i) and m2.startswith(s2, i) and m1[i + len(s1) :] == m2[i + len(s2) :]
+    ]
     if len(places) != 1:
         raise ValueError(f"{question.id}: cannot tell where its message shows the answer")
-    return m1[:places[0]]
+    return m1[: places[0]]
 
 
 def _template(question, prefix: str, value: float) -> str:
@@ -180,7 +182,7 @@ def _template(question, prefix: str, value: float) -> str:
     message, shown = question.judge(value).message, f"{value:g}"
     if not message.startswith(prefix + shown):
         raise ValueError(f"{question.id}: its message on {shown} does not start as expected")
-    return prefix + "{value}" + message[len(prefix) + len(shown):]
+    return prefix + "{value}" + message[len(prefix) + len(shown) :]
 
 
 def _probes(question, reference: float, status: str) -> list[float]:
@@ -204,9 +206,13 @@ def choice_payload(question) -> dict:
     """What the page needs to check a choice question (see the module docstring)."""
     messages = {option: question.judge(option).message for option in question.options}
     length = max(len(m.encode("utf-8")) for m in messages.values())
-    return {"kind": "choice", "id": question.id, "key": question.key,
-            "options": list(question.options),
-            "sealed": {o: seal(question.id, o, m, length) for o, m in messages.items()}}
+    return {
+        "kind": "choice",
+        "id": question.id,
+        "key": question.key,
+        "options": list(question.options),
+        "sealed": {o: seal(question.id, o, m, length) for o, m in messages.items()},
+    }
 
 
 def number_payload(question) -> dict:
@@ -228,10 +234,17 @@ def number_payload(question) -> dict:
             # the first hint that fits wins, as in Question.judge; passing comes first
             if digest not in passing and digest not in hints:
                 hints[digest] = seal(question.id, token, text, length, HINT_STREAM)
-    return {"kind": "number", "id": question.id, "rtol": rtol, "atol": atol, "unit": question.unit,
-            "keys": sorted(passing), "hints": dict(sorted(hints.items())),
-            "passed": _template(question, good_prefix, good[0]),
-            "failed": _template(question, bad_prefix, bad[0])}
+    return {
+        "kind": "number",
+        "id": question.id,
+        "rtol": rtol,
+        "atol": atol,
+        "unit": question.unit,
+        "keys": sorted(passing),
+        "hints": dict(sorted(hints.items())),
+        "passed": _template(question, good_prefix, good[0]),
+        "failed": _template(question, bad_prefix, bad[0]),
+    }
 
 
 def payload(question_id: str) -> dict:
@@ -245,8 +258,9 @@ def payload(question_id: str) -> dict:
         If there is no such question.
     """
     if question_id not in QUESTIONS:
-        raise KeyError(f"question_id must name a question of pdlib.checks.QUESTIONS, got "
-                       f"{question_id!r}")
+        raise KeyError(
+            f"question_id must name a question of pdlib.checks.QUESTIONS, got {question_id!r}"
+        )
     question = QUESTIONS[question_id]
     data = choice_payload(question) if question.kind == "choice" else number_payload(question)
     return dict(data, salt=SALT)  # the page hashes as the checks do
@@ -280,5 +294,6 @@ def site_verdict(data: dict, answer) -> tuple[str, str]:
         return "passed", data["passed"].replace("{value}", f"{value:g}")
     if digest in data["hints"]:
         return "failed", opened(qid, token, data["hints"][digest], HINT_STREAM).replace(
-            "{value}", f"{value:g}")
+            "{value}", f"{value:g}"
+        )
     return "failed", data["failed"].replace("{value}", f"{value:g}")

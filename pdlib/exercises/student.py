@@ -13,8 +13,9 @@ own (:func:`plain_markdown`): the sentences of :data:`NO_SOLUTIONS` and :data:`W
 removed or rewritten, and the MyST roles ``{doc}``, ``{download}`` and ``{cite}`` become plain
 Markdown: a link to the published site when its address is configured (:func:`site_address`);
 otherwise a chapter's title (its first heading, in italics), a download's link text, and a
-citation's author-year text from the book's bibliography (the key in brackets if it is not there). The copy staged for the public site itself (``site=True``) keeps its roles, which
-the site renders, and loses only the sentences of :data:`NO_SOLUTIONS`.
+citation's author-year text from the book's bibliography (the key in brackets if it is not there).
+The copy staged for the public site itself (``site=True``) keeps its roles, which the site renders,
+and loses only the sentences of :data:`NO_SOLUTIONS`.
 """
 
 from __future__ import annotations
@@ -35,15 +36,24 @@ STUB = 'raise NotImplementedError("write your solution here")'
 
 #: Sentences about the reference solutions, which no student version has: (pattern, replacement).
 NO_SOLUTIONS = (
-    (re.compile(r"[ \t]*On this page the reference solutions are folded away: click a cell's "
-                r"toggle to see one\.[ \t]*\n?"), ""),
+    (
+        re.compile(
+            r"[ \t]*On this page the reference solutions are folded away: click a cell's "
+            r"toggle to see one\.[ \t]*\n?"
+        ),
+        "",
+    ),
 )
 
 #: Sentences that only make sense on the website: (pattern, replacement) in the notebook itself.
 WEBSITE_ONLY = (
-    (re.compile(r"Work in the \{download\}`student version of this notebook(?: <[^>`]*>)?`\s*"
-                r"\(or generate it yourself with `[^`]*`\)\."),
-     "This is the student version of the notebook: work in it."),
+    (
+        re.compile(
+            r"Work in the \{download\}`student version of this notebook(?: <[^>`]*>)?`\s*"
+            r"\(or generate it yourself with `[^`]*`\)\."
+        ),
+        "This is the student version of the notebook: work in it.",
+    ),
 )
 
 _ROLE = re.compile(r"\{(doc|download|cite(?::[a-z]+)?)\}`([^`]*)`")
@@ -55,7 +65,7 @@ class MarkerError(ValueError):
 
 
 def _answer_stub(region: list[str], stub: str) -> list[str]:
-    """``name = None`` per line of a region of ``name = <literal>`` assignments only, else ``[stub]``.
+    """``name = None`` per line of a region of only ``name = <literal>`` lines, else ``[stub]``.
 
     Comments and blank lines in the region are dropped; the ``None`` lines take the indentation
     of ``stub`` (that of the ``BEGIN`` marker).
@@ -67,8 +77,11 @@ def _answer_stub(region: list[str], stub: str) -> list[str]:
         return [stub]
     names = []
     for node in tree.body:
-        if not (isinstance(node, ast.Assign) and len(node.targets) == 1
-                and isinstance(node.targets[0], ast.Name)):
+        if not (
+            isinstance(node, ast.Assign)
+            and len(node.targets) == 1
+            and isinstance(node.targets[0], ast.Name)
+        ):
             return [stub]
         try:
             ast.literal_eval(node.value)
@@ -95,10 +108,12 @@ def strip_solutions(source: str, where: str = "<source>") -> str:
 
     Examples
     --------
-    >>> print(strip_solutions("def f(x):\\n    ### BEGIN SOLUTION\\n    return 2 * x\\n    ### END SOLUTION"))
+    >>> src = "def f(x):\\n    ### BEGIN SOLUTION\\n    return 2 * x\\n    ### END SOLUTION"
+    >>> print(strip_solutions(src))
     def f(x):
         raise NotImplementedError("write your solution here")
-    >>> print(strip_solutions('### BEGIN SOLUTION\\nanswer = "b"\\n### END SOLUTION\\npdlib.checks.choice("answer", answer)'))
+    >>> src = '### BEGIN SOLUTION\\nanswer = "b"\\n### END SOLUTION\\n'
+    >>> print(strip_solutions(src + 'pdlib.checks.choice("answer", answer)'))
     answer = None
     pdlib.checks.choice("answer", answer)
     """
@@ -107,8 +122,10 @@ def strip_solutions(source: str, where: str = "<source>") -> str:
         marker = line.strip()
         if marker == BEGIN:
             if open_line is not None:
-                raise MarkerError(f"{where}: nested '{BEGIN}' on line {number} (the region opened "
-                                  f"on line {open_line} is not closed)")
+                raise MarkerError(
+                    f"{where}: nested '{BEGIN}' on line {number} (the region opened "
+                    f"on line {open_line} is not closed)"
+                )
             open_line, region = number, []
             out.append(line[: len(line) - len(line.lstrip())] + STUB)
         elif marker == END:
@@ -150,7 +167,9 @@ def site_address(root) -> str:
     """
     config = _config(Path(root).resolve()) if root is not None else {}
     for section, key in (("publish", "site_url"), ("pdlib", "site_url"), ("html", "baseurl")):
-        value = (config.get(section) or {}).get(key) if isinstance(config.get(section), dict) else None
+        value = (
+            (config.get(section) or {}).get(key) if isinstance(config.get(section), dict) else None
+        )
         if isinstance(value, str) and value.strip():
             return value.strip().rstrip("/")
     return ""
@@ -161,7 +180,11 @@ def _title(path: Path) -> str:
     """The first Markdown heading of a notebook or Markdown file, or ``''``."""
     try:
         if path.suffix == ".ipynb":
-            texts = [c.source for c in nbformat.read(path, as_version=4).cells if c.cell_type == "markdown"]
+            texts = [
+                c.source
+                for c in nbformat.read(path, as_version=4).cells
+                if c.cell_type == "markdown"
+            ]
         else:
             texts = [path.read_text(encoding="utf-8")]
     except (OSError, ValueError):
@@ -179,8 +202,14 @@ def _document(target: str, folder: Path | None, root: Path | None) -> Path | Non
     if base is None:
         return None
     stem = (base / target.lstrip("/")).resolve()
-    return next((stem.with_name(stem.name + s) for s in ("", ".ipynb", ".md")
-                 if stem.with_name(stem.name + s).is_file()), None)
+    return next(
+        (
+            stem.with_name(stem.name + s)
+            for s in ("", ".ipynb", ".md")
+            if stem.with_name(stem.name + s).is_file()
+        ),
+        None,
+    )
 
 
 def _address(path: Path, root: Path, base: str, page: bool) -> str:
@@ -192,7 +221,11 @@ def _address(path: Path, root: Path, base: str, page: bool) -> str:
 
 
 def _authors(field: str) -> str:
-    names = [n.strip() for n in re.split(r"\s+and\s+", field.replace("{", "").replace("}", "")) if n.strip()]
+    names = [
+        n.strip()
+        for n in re.split(r"\s+and\s+", field.replace("{", "").replace("}", ""))
+        if n.strip()
+    ]
     last = [n.split(",")[0].strip() if "," in n else n.split()[-1] for n in names]
     if len(last) > 2:
         return f"{last[0]} et al."
@@ -264,8 +297,11 @@ def plain_markdown(text: str, folder=None, site_url: str | None = None) -> str:
     """
     folder = Path(folder).resolve() if folder is not None else None
     root = _book_root(folder)
-    base = site_url.strip().rstrip("/") if site_url is not None else (
-        site_address(root) if root is not None else "")
+    base = (
+        site_url.strip().rstrip("/")
+        if site_url is not None
+        else (site_address(root) if root is not None else "")
+    )
     for pattern, replacement in NO_SOLUTIONS + WEBSITE_ONLY:
         text = pattern.sub(replacement, text)
 
@@ -298,9 +334,15 @@ def _source_folder(name: str, source_dir) -> Path | None:
     return exercises if (exercises / f"{path.stem}.ipynb").is_file() else None
 
 
-def student_notebook(nb: nbformat.NotebookNode, name: str = "<notebook>",
-                     exercise_notebook: str | None = None, *, source_dir=None,
-                     site: bool = False, site_url: str | None = None) -> nbformat.NotebookNode:
+def student_notebook(
+    nb: nbformat.NotebookNode,
+    name: str = "<notebook>",
+    exercise_notebook: str | None = None,
+    *,
+    source_dir=None,
+    site: bool = False,
+    site_url: str | None = None,
+) -> nbformat.NotebookNode:
     """The student version of an instructor notebook (a new notebook; the input is not changed).
 
     Parameters
@@ -350,8 +392,9 @@ def student_notebook(nb: nbformat.NotebookNode, name: str = "<notebook>",
     return student
 
 
-def write_student_versions(source_dir, out_dir, *, site: bool = False, first_cell=None,
-                           site_url: str | None = None) -> list[Path]:
+def write_student_versions(
+    source_dir, out_dir, *, site: bool = False, first_cell=None, site_url: str | None = None
+) -> list[Path]:
     """Write the student version of every ``.ipynb`` in ``source_dir`` into ``out_dir``.
 
     All notebooks are converted before any file is written, so a marker error leaves nothing
@@ -366,8 +409,9 @@ def write_student_versions(source_dir, out_dir, *, site: bool = False, first_cel
     converted = []
     for path in sorted(source_dir.glob("*.ipynb")):
         nb = nbformat.read(path, as_version=4)
-        student = student_notebook(nb, str(path), path.stem, source_dir=source_dir, site=site,
-                                   site_url=site_url)
+        student = student_notebook(
+            nb, str(path), path.stem, source_dir=source_dir, site=site, site_url=site_url
+        )
         if first_cell is not None:
             student.cells.insert(0, copy.deepcopy(first_cell))
         converted.append((out_dir / path.name, student))

@@ -31,8 +31,10 @@ def _runs(runs):
         if not isinstance(run, ArmTrajectory):
             raise ValueError(f"runs[{label!r}] must be an ArmTrajectory, got {type(run).__name__}")
         if run.q.ndim != 2:
-            raise ValueError(f"runs[{label!r}] must be a single arm (q of shape (T, 2)), "
-                             f"got q of shape {run.q.shape}")
+            raise ValueError(
+                f"runs[{label!r}] must be a single arm (q of shape (T, 2)), "
+                f"got q of shape {run.q.shape}"
+            )
     if len(runs) > len(RUN_COLORS):
         raise ValueError(f"at most {len(RUN_COLORS)} runs fit in one figure, got {len(runs)}")
     return runs
@@ -48,8 +50,9 @@ def run_colors(labels):
     ['#000000', '#D55E00']
     """
     spare = [c for c in RUN_COLORS if c not in {CONTROLLER_COLORS.get(label) for label in labels}]
-    return [CONTROLLER_COLORS[label] if label in CONTROLLER_COLORS else spare.pop(0)
-            for label in labels]
+    return [
+        CONTROLLER_COLORS[label] if label in CONTROLLER_COLORS else spare.pop(0) for label in labels
+    ]
 
 
 @styled
@@ -77,7 +80,8 @@ def tracking_error_figure(runs, reference, predicted=None, predicted_label="1D c
     --------
     >>> from pdlib.arm import TwoLinkArm, computed_torque, simulate
     >>> arm, pose = TwoLinkArm(), [0.2, 0.3]
-    >>> run = simulate(arm, computed_torque(arm, pose, 100.0, 20.0), [0.0, 0.0], [0.0, 0.0], 0.01, 50)
+    >>> law = computed_torque(arm, pose, 100.0, 20.0)
+    >>> run = simulate(arm, law, [0.0, 0.0], [0.0, 0.0], 0.01, 50)
     >>> fig = tracking_error_figure({"computed torque": run}, pose)
     >>> [ax.get_ylabel() for ax in fig.axes]
     ['shoulder error (deg)', 'elbow error (deg)']
@@ -94,8 +98,14 @@ def tracking_error_figure(runs, reference, predicted=None, predicted_label="1D c
         if predicted.shape != (t0.size, 2):
             raise ValueError(f"predicted must have shape {(t0.size, 2)}, got {predicted.shape}")
         for j, ax in enumerate(axes):
-            ax.plot(t0, np.rad2deg(predicted[:, j]), color=COLORS["reference"], lw=1.6, ls="--",
-                    label=predicted_label)
+            ax.plot(
+                t0,
+                np.rad2deg(predicted[:, j]),
+                color=COLORS["reference"],
+                lw=1.6,
+                ls="--",
+                label=predicted_label,
+            )
     for j, ax in enumerate(axes):
         ax.axhline(0.0, color=COLORS["muted"], lw=0.8)
         label_axes(ax, y=f"{JOINTS[j]} error (deg)")
@@ -105,8 +115,18 @@ def tracking_error_figure(runs, reference, predicted=None, predicted_label="1D c
 
 
 def _draw_arm(ax, pts, color, alpha=1.0, ls="-", lw=2.5, label=None):
-    (line,) = ax.plot(pts[:, 0], pts[:, 1], ls, color=color, lw=lw, alpha=alpha, marker="o",
-                      ms=4, label=label, solid_capstyle="round")
+    (line,) = ax.plot(
+        pts[:, 0],
+        pts[:, 1],
+        ls,
+        color=color,
+        lw=lw,
+        alpha=alpha,
+        marker="o",
+        ms=4,
+        label=label,
+        solid_capstyle="round",
+    )
     return line
 
 
@@ -156,18 +176,22 @@ def arm_poses_figure(arm, runs, reference, times):
     times = np.atleast_1d(np.asarray(times, dtype=float))
     poses = {}
     for label, run in runs.items():
-        idx = np.clip(np.rint((times - run.t[0]) / (run.t[1] - run.t[0])).astype(int), 0,
-                      run.t.size - 1)
-        poses[label] = (arm.joint_positions(run.q[idx]),
-                        arm.joint_positions(np.asarray(ref(run.t[idx])[0])))
+        idx = np.clip(
+            np.rint((times - run.t[0]) / (run.t[1] - run.t[0])).astype(int), 0, run.t.size - 1
+        )
+        poses[label] = (
+            arm.joint_positions(run.q[idx]),
+            arm.joint_positions(np.asarray(ref(run.t[idx])[0])),
+        )
     every = np.concatenate([np.concatenate(p).reshape(-1, 2) for p in poses.values()])
     margin = 0.08 * (arm.l1 + arm.l2)
     lo, hi = every.min(0) - margin, every.max(0) + margin
     aspect = (hi[0] - lo[0]) / (hi[1] - lo[1])
     box = min(2.5, 9.0 / len(runs) - 0.6)  # width of one panel's plotting area (in)
     height = float(np.clip(box / aspect, 1.2, 3.2)) + 1.2
-    fig, axes = new_figure(1, len(runs), figsize=(len(runs) * (box + 0.6), height), squeeze=False,
-                           sharey=True)
+    fig, axes = new_figure(
+        1, len(runs), figsize=(len(runs) * (box + 0.6), height), squeeze=False, sharey=True
+    )
     alphas = np.linspace(0.3, 1.0, times.size)
     colors = run_colors(list(runs))
     for ax, (label, (arm_pts, ref_pts)), color in zip(axes[0], poses.items(), colors):
@@ -176,8 +200,18 @@ def arm_poses_figure(arm, runs, reference, times):
             _draw_arm(ax, rpts, COLORS["reference"], ls="--", lw=1.4).set_zorder(5)
         _frame_axes(ax, lo, hi)
         ax.set_title(label, color=color)
-    key = [Line2D([], [], color=COLORS["reference"], ls="--", lw=1.4, marker="o", ms=4,
-                  label="reference pose at the same instant")]
+    key = [
+        Line2D(
+            [],
+            [],
+            color=COLORS["reference"],
+            ls="--",
+            lw=1.4,
+            marker="o",
+            ms=4,
+            label="reference pose at the same instant",
+        )
+    ]
     fig.legend(handles=key, loc="outside lower center", frameon=False)
     return fig
 
@@ -242,13 +276,16 @@ def arm_animation(arm, runs, reference, frames=36, height=3.6, dpi=80):
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
     ax.set_axis_off()
-    ax.add_patch(plt.Circle((0.0, 0.0), arm.l1 + arm.l2, fill=False, color=COLORS["muted"],
-                            lw=0.6, ls=":"))
+    ax.add_patch(
+        plt.Circle((0.0, 0.0), arm.l1 + arm.l2, fill=False, color=COLORS["muted"], lw=0.6, ls=":")
+    )
     ax.plot([0.0], [0.0], "s", color=COLORS["muted"], ms=6)
     ref_line = _draw_arm(ax, ref_pts[0], COLORS["reference"], ls="--", lw=1.6, label="reference")
     ref_line.set_zorder(5)  # the reference dashes stay visible over an arm that tracks it
-    lines = [_draw_arm(ax, pts[0], color, label=label)
-             for pts, color, label in zip(run_pts, run_colors(list(runs)), runs)]
+    lines = [
+        _draw_arm(ax, pts[0], color, label=label)
+        for pts, color, label in zip(run_pts, run_colors(list(runs)), runs)
+    ]
     clock = ax.text(0.0, 1.0, "", transform=ax.transAxes, va="top", fontsize=9)
     fig.legend(fontsize=7, loc="outside right center", frameon=False, handlelength=1.6)
 
@@ -282,8 +319,8 @@ def animation_html(anim, alt="An animated figure; its controls are below it.", c
         Alternative text of the animation's image, for readers who cannot see it.
     colors : sequence of colours, optional
         The line colours the frames use; the palette holds each of them blended with white at
-        three strengths (for the anti-aliased edges) and a ramp of eight greys. Default: the course's
-        :data:`~pdlib.figures.COLORS`.
+        three strengths (for the anti-aliased edges) and a ramp of eight greys. Default: the
+        course's :data:`~pdlib.figures.COLORS`.
 
     Returns
     -------
@@ -304,8 +341,11 @@ def animation_html(anim, alt="An animated figure; its controls are below it.", c
 
     def shrink(match):
         data = base64.b64decode(match.group(1).replace("\\\n", ""))
-        image = Image.open(io.BytesIO(data)).convert("RGB").quantize(
-            palette=palette, dither=Image.Dither.NONE)
+        image = (
+            Image.open(io.BytesIO(data))
+            .convert("RGB")
+            .quantize(palette=palette, dither=Image.Dither.NONE)
+        )
         out = io.BytesIO()
         image.save(out, format="png", optimize=True)
         return "data:image/png;base64," + base64.b64encode(out.getvalue()).decode("ascii")
@@ -318,13 +358,19 @@ def animation_html(anim, alt="An animated figure; its controls are below it.", c
 
     html = re.sub(r"<img\b(?![^>]*\balt=)", f'<img alt="{escape(alt)}"', html, count=1)
     # the frame slider has no label of its own in matplotlib's player
-    html = re.sub(r'<input\b(?=[^>]*class="anim-slider")(?![^>]*aria-label)',
-                  '<input aria-label="Animation frame"', html, count=1)
+    html = re.sub(
+        r'<input\b(?=[^>]*class="anim-slider")(?![^>]*aria-label)',
+        '<input aria-label="Animation frame"',
+        html,
+        count=1,
+    )
     for icon, text in _PLAYER_ICONS.items():
         html = html.replace(f'<i class="fa {icon}"></i>', text)
     if re.search(r"https?://", html) or 'class="fa ' in html:
-        raise RuntimeError("matplotlib's animation player changed: it still refers to the network "
-                           "or to icon fonts; update pdlib.figures.arm.animation_html")
+        raise RuntimeError(
+            "matplotlib's animation player changed: it still refers to the network "
+            "or to icon fonts; update pdlib.figures.arm.animation_html"
+        )
     return html
 
 
@@ -336,7 +382,9 @@ def _palette(colors):
     try:
         rgbs = [np.array(to_rgb(c)) for c in colors]
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"colors must be a sequence of matplotlib colours, got {colors!r}") from exc
+        raise ValueError(
+            f"colors must be a sequence of matplotlib colours, got {colors!r}"
+        ) from exc
     if not 1 <= len(rgbs) <= 50:
         raise ValueError(f"colors must hold 1 to 50 colours, got {len(rgbs)}")
     entries = [w * rgb + (1 - w) for rgb in rgbs for w in (0.3, 0.65, 1.0)]

@@ -9,18 +9,31 @@ from __future__ import annotations
 import numpy as np
 
 from ..analytic import response
-from ..bvp import (arrival_distance_limit, arrival_gains, arrival_gains_with_velocity,
-                   arrival_root_count, end_velocity, reachable_end_velocities)
+from ..bvp import (
+    arrival_distance_limit,
+    arrival_gains,
+    arrival_gains_with_velocity,
+    arrival_root_count,
+    end_velocity,
+    reachable_end_velocities,
+)
 from ..keyframes import keyframe_chain
 from ._style import COLORS, label_axes, new_figure, styled
 
-_CYCLE = (COLORS["overdamped"], COLORS["underdamped"], COLORS["reference"], COLORS["accent"],
-          COLORS["critical"], COLORS["muted"])
+_CYCLE = (
+    COLORS["overdamped"],
+    COLORS["underdamped"],
+    COLORS["reference"],
+    COLORS["accent"],
+    COLORS["critical"],
+    COLORS["muted"],
+)
 
 
 @styled
-def arrival_figure(x0=1.0, x_d=0.0, T=1.0, eps=0.05, v0s=(-2.0, -1.0, 0.0, 1.0, 2.0), m=1.0,
-                   t_end=2.0):
+def arrival_figure(
+    x0=1.0, x_d=0.0, T=1.0, eps=0.05, v0s=(-2.0, -1.0, 0.0, 1.0, 2.0), m=1.0, t_end=2.0
+):
     """Trajectories that all hit the requested (time, distance), one per initial velocity.
 
     For each ``v0`` of ``v0s`` the critically damped gains of :func:`pdlib.bvp.arrival_gains`
@@ -56,13 +69,21 @@ def arrival_figure(x0=1.0, x_d=0.0, T=1.0, eps=0.05, v0s=(-2.0, -1.0, 0.0, 1.0, 
     for i, v0 in enumerate(v0s):
         k, b = arrival_gains(x0, v0, x_d, T, eps, m)
         x, _ = response(t, x0, v0, m, k, b, x_d=x_d)
-        ax.plot(t, x, color=_CYCLE[i % len(_CYCLE)], lw=2,
-                label=f"$v_0$ = {v0:g} m/s: k = {k:.3g} N/m")
+        ax.plot(
+            t, x, color=_CYCLE[i % len(_CYCLE)], lw=2, label=f"$v_0$ = {v0:g} m/s: k = {k:.3g} N/m"
+        )
     ax.axhline(x_d, color="0.5", lw=0.8, ls="--")
     ax.axhspan(x_d - eps, x_d + eps, color=COLORS["muted"], alpha=0.15, lw=0)
     ax.axvline(T, color="0.5", lw=0.8, ls=":")
-    ax.plot([T], [x_d + side * eps], "o", color=COLORS["critical"], ms=7, zorder=5,
-            label=f"request: {eps:g} m from $x_d$ at T = {T:g} s")
+    ax.plot(
+        [T],
+        [x_d + side * eps],
+        "o",
+        color=COLORS["critical"],
+        ms=7,
+        zorder=5,
+        label=f"request: {eps:g} m from $x_d$ at T = {T:g} s",
+    )
     label_axes(ax, x="time", y="position")
     ax.set_title("one stiffness per initial velocity, all on time")
     ax.legend()
@@ -108,8 +129,13 @@ def two_solutions_figure(x0=1.0, v0=-1.5, x_d=0.0, T=1.0, eps=0.1, m=1.0, t_end=
         crossing = -(x0 - x_d) / (v0 + g * (x0 - x_d))
         if overshoot:
             ax.plot([crossing], [x_d], "x", color=COLORS["critical"], ms=9, mew=2)
-            ax.annotate(f"crosses at {crossing:.2f} s", (crossing, x_d), xytext=(8, 10),
-                        textcoords="offset points", fontsize=8)
+            ax.annotate(
+                f"crosses at {crossing:.2f} s",
+                (crossing, x_d),
+                xytext=(8, 10),
+                textcoords="offset points",
+                fontsize=8,
+            )
         branch = "$W_0$: crosses after T" if overshoot else "$W_{-1}$: never crosses"
         ax.set_title(f"{branch}, k = {k:.3g} N/m")
     label_axes(*axes, x="time")
@@ -118,8 +144,7 @@ def two_solutions_figure(x0=1.0, v0=-1.5, x_d=0.0, T=1.0, eps=0.1, m=1.0, t_end=
 
 
 @styled
-def feasible_region_figure(x0=1.0, x_d=0.0, v0s=(-1.0, 0.0, 1.0), T_max=3.0, eps_max=2.5,
-                           n=241):
+def feasible_region_figure(x0=1.0, x_d=0.0, v0s=(-1.0, 0.0, 1.0), T_max=3.0, eps_max=2.5, n=241):
     """Where the arrival request ``(T, eps)`` has none, one or two solutions, per initial velocity.
 
     Each panel is one initial velocity; the shading is :func:`pdlib.bvp.arrival_root_count` on a
@@ -159,8 +184,9 @@ def feasible_region_figure(x0=1.0, x_d=0.0, v0s=(-1.0, 0.0, 1.0), T_max=3.0, eps
         count = arrival_root_count(x0, v0, x_d, Ts[None, :], epss[:, None])
         ax.pcolormesh(Ts, epss, count, cmap=cmap, vmin=-0.5, vmax=2.5, shading="nearest")
         lim = arrival_distance_limit(x0, v0, x_d, Ts)
-        ax.plot(Ts, lim.eps, color=COLORS["critical"], lw=1.8,
-                ls="-" if np.all(lim.attained) else "--")
+        ax.plot(
+            Ts, lim.eps, color=COLORS["critical"], lw=1.8, ls="-" if np.all(lim.attained) else "--"
+        )
         ax.axhline(abs(x0 - x_d), color="0.5", lw=0.8, ls=":")
         ax.set_xlim(0.0, T_max)
         ax.set_ylim(0.0, eps_max)
@@ -168,8 +194,10 @@ def feasible_region_figure(x0=1.0, x_d=0.0, v0s=(-1.0, 0.0, 1.0), T_max=3.0, eps
         ax.grid(False, which="both")
     label_axes(*axes, x="arrival time")
     label_axes(axes[0], y="distance at T, eps (m)")
-    handles = [_patch(cmap(i), label) for i, label in
-               enumerate(("no solution", "one solution", "two solutions"))]
+    handles = [
+        _patch(cmap(i), label)
+        for i, label in enumerate(("no solution", "one solution", "two solutions"))
+    ]
     axes[-1].legend(handles=handles, loc="upper right")
     return fig
 
@@ -181,8 +209,9 @@ def _patch(color, label):
 
 
 @styled
-def end_velocity_figure(x0=0.0, x_d=1.0, T=1.0, v0s=(-1.0, 0.0, 1.0, 2.0, 3.0),
-                        T_range=(0.2, 3.0), v0s_range=(0.0, 1.5)):
+def end_velocity_figure(
+    x0=0.0, x_d=1.0, T=1.0, v0s=(-1.0, 0.0, 1.0, 2.0, 3.0), T_range=(0.2, 3.0), v0s_range=(0.0, 1.5)
+):
     """The end velocity a setpoint-and-stiffness pair can give, and its reachable range.
 
     Left: for ``x(T) = x_d`` held by :func:`pdlib.bvp.setpoint`, the velocity at ``T``
@@ -205,8 +234,9 @@ def end_velocity_figure(x0=0.0, x_d=1.0, T=1.0, v0s=(-1.0, 0.0, 1.0, 2.0, 3.0),
     fig, (left, right) = new_figure(1, 2, figsize=(10.0, 3.8))
     for i, v0 in enumerate(v0s):
         color = _CYCLE[i % len(_CYCLE)]
-        left.plot(g, end_velocity(g, x0, v0, x_d, T), color=color, lw=2,
-                  label=f"$v_0$ = {v0:g} m/s")
+        left.plot(
+            g, end_velocity(g, x0, v0, x_d, T), color=color, lw=2, label=f"$v_0$ = {v0:g} m/s"
+        )
         rng = reachable_end_velocities(x0, v0, x_d, T)
         if rng.high_closed or rng.low_closed:
             left.axhline(rng.high if rng.high_closed else rng.low, color=color, lw=0.8, ls=":")
@@ -218,8 +248,15 @@ def end_velocity_figure(x0=0.0, x_d=1.0, T=1.0, v0s=(-1.0, 0.0, 1.0, 2.0, 3.0),
     for i, v0 in enumerate(v0s_range):
         color = _CYCLE[i % len(_CYCLE)]
         rng = reachable_end_velocities(x0, v0, x_d, Ts)
-        right.fill_between(Ts, rng.low, rng.high, color=color, alpha=0.3, lw=0,
-                           label=f"reachable, $v_0$ = {v0:g} m/s")
+        right.fill_between(
+            Ts,
+            rng.low,
+            rng.high,
+            color=color,
+            alpha=0.3,
+            lw=0,
+            label=f"reachable, $v_0$ = {v0:g} m/s",
+        )
         right.plot(Ts, rng.high, color=color, lw=1.5)
         right.plot(Ts, rng.low, color=color, lw=1.5)
         right.plot(Ts, 2.0 * (x_d - x0) / Ts - v0, color=color, lw=1.0, ls="--")
@@ -233,8 +270,9 @@ def end_velocity_figure(x0=0.0, x_d=1.0, T=1.0, v0s=(-1.0, 0.0, 1.0, 2.0, 3.0),
 
 
 @styled
-def velocity_arrival_figure(x0=0.0, v0=0.0, x_d=1.0, T=1.0, v_ds=(0.25, 0.8, 1.5), m=1.0,
-                            t_end=1.6):
+def velocity_arrival_figure(
+    x0=0.0, v0=0.0, x_d=1.0, T=1.0, v_ds=(0.25, 0.8, 1.5), m=1.0, t_end=1.6
+):
     """Trajectories that are exactly at ``x_d`` with velocity ``v_d`` at ``T``, one per ``v_d``.
 
     Gains and setpoint from :func:`pdlib.bvp.arrival_gains_with_velocity`. Left: position, with
@@ -277,8 +315,9 @@ KEYFRAMES = ((0.0, 0.8, 1.6, 2.4, 3.4, 4.2), (0.0, 1.0, 0.3, 0.9, 1.2, 0.0))
 
 
 @styled
-def keyframe_chain_figure(times=KEYFRAMES[0], positions=KEYFRAMES[1], v0=0.0, m=1.0,
-                          beyond=0.25, n=200):
+def keyframe_chain_figure(
+    times=KEYFRAMES[0], positions=KEYFRAMES[1], v0=0.0, m=1.0, beyond=0.25, n=200
+):
     """A keyframed motion as a chain of critically damped segments, one spring per segment.
 
     The chain is :func:`pdlib.keyframes.keyframe_chain`; each segment is drawn from
@@ -310,13 +349,21 @@ def keyframe_chain_figure(times=KEYFRAMES[0], positions=KEYFRAMES[1], v0=0.0, m=
         color = _CYCLE[i % len(_CYCLE)]
         t = np.linspace(0.0, times[i + 1] - times[i], n)
         x, v = response(t, chain.x[i], chain.v[i], m, k, b, x_d=s)
-        left.plot(times[i] + t, x, color=color, lw=2,
-                  label=f"keyframe {i} to {i + 1}: k = {k:.3g} N/m")
-        left.plot(times[i:i + 2], [s, s], color=color, lw=0.9, ls=":")
+        left.plot(
+            times[i] + t, x, color=color, lw=2, label=f"keyframe {i} to {i + 1}: k = {k:.3g} N/m"
+        )
+        left.plot(times[i : i + 2], [s, s], color=color, lw=0.9, ls=":")
         right.plot(times[i] + t, v, color=color, lw=2)
     left.plot(times, positions, "o", color=COLORS["critical"], ms=6, zorder=5, label="keyframes")
-    right.plot(times, chain.v, "o", color=COLORS["critical"], ms=5, zorder=5,
-               label="velocity at each keyframe")
+    right.plot(
+        times,
+        chain.v,
+        "o",
+        color=COLORS["critical"],
+        ms=5,
+        zorder=5,
+        label="velocity at each keyframe",
+    )
     right.axhline(0.0, color="0.5", lw=0.8)
     lo, hi = min(chain.setpoint.min(), min(positions)), max(chain.setpoint.max(), max(positions))
     left.set_ylim(lo - 0.05 * (hi - lo), hi + 0.6 * (hi - lo))  # room for the legend on top

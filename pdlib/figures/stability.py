@@ -41,8 +41,9 @@ _RUN_CAP = 1e12  # |x| (m) above which a run is drawn as gone
 
 
 @styled
-def stability_regions_figure(methods=METHODS, u_max: float = 4.0, zeta_max: float = 2.0,
-                             n_u: int = 321, n_zeta: int = 161):
+def stability_regions_figure(
+    methods=METHODS, u_max: float = 4.0, zeta_max: float = 2.0, n_u: int = 321, n_zeta: int = 161
+):
     """Stability region of each method in the (h*omega, damping ratio) plane.
 
     One panel per method: the region where the update matrix keeps the motion bounded (shaded,
@@ -77,12 +78,26 @@ def stability_regions_figure(methods=METHODS, u_max: float = 4.0, zeta_max: floa
     cmap = ListedColormap(["white", _STABLE_FILL])
     for ax, method in zip(axes, methods):
         stable = stable_region(method, u[None, :], z[:, None])
-        ax.pcolormesh(u, z, stable.astype(float), cmap=cmap, vmin=0.0, vmax=1.0, shading="nearest",
-                      rasterized=True)
+        ax.pcolormesh(
+            u,
+            z,
+            stable.astype(float),
+            cmap=cmap,
+            vmin=0.0,
+            vmax=1.0,
+            shading="nearest",
+            rasterized=True,
+        )
         limit = np.asarray(stability_limit(method, z_line))
         if np.isfinite(limit).any():
-            ax.plot(np.minimum(limit, u_max), z_line, color="black", ls="--", lw=1.5,
-                    label="closed form")
+            ax.plot(
+                np.minimum(limit, u_max),
+                z_line,
+                color="black",
+                ls="--",
+                lw=1.5,
+                label="closed form",
+            )
         ax.set_title(METHOD_LABELS[method] + (" (stable everywhere)" if stable.all() else ""))
         ax.set_xlim(0.0, u_max)
         ax.set_ylim(0.0, zeta_max)
@@ -90,11 +105,16 @@ def stability_regions_figure(methods=METHODS, u_max: float = 4.0, zeta_max: floa
     for method in methods:
         limit = np.asarray(stability_limit(method, z_line))
         if np.isfinite(limit).any():
-            over.plot(np.minimum(limit, u_max), z_line, color=METHOD_COLORS[method], lw=2,
-                      label=METHOD_LABELS[method])
+            over.plot(
+                np.minimum(limit, u_max),
+                z_line,
+                color=METHOD_COLORS[method],
+                lw=2,
+                label=METHOD_LABELS[method],
+            )
     over.set_title("stability limits (stable to the left)")
     over.legend(loc="upper right")
-    for ax in axes[len(methods) + 1:]:
+    for ax in axes[len(methods) + 1 :]:
         ax.set_visible(False)
     label_axes(*axes[: len(methods) + 1], x="step", y="damping ratio ζ (dimensionless)")
     for ax in axes[: len(methods) + 1]:
@@ -103,8 +123,14 @@ def stability_regions_figure(methods=METHODS, u_max: float = 4.0, zeta_max: floa
 
 
 @styled
-def boundary_runs_figure(zeta: float = 0.3, margin: float = 0.03, steps: int = 3000,
-                         methods=None, m: float = 1.0, omega: float = 2.0 * np.pi):
+def boundary_runs_figure(
+    zeta: float = 0.3,
+    margin: float = 0.03,
+    steps: int = 3000,
+    methods=None,
+    m: float = 1.0,
+    omega: float = 2.0 * np.pi,
+):
     """Simulations just inside and just outside each method's stability limit.
 
     For each method with a finite, non-zero limit, the particle (mass ``m``, natural frequency
@@ -130,14 +156,17 @@ def boundary_runs_figure(zeta: float = 0.3, margin: float = 0.03, steps: int = 3
     for ax, method in zip(axes, methods):
         limit = stability_limit(method, zeta)
         end = steps
-        for factor, color, label in ((1.0 - margin, METHOD_COLORS[method], "inside"),
-                                     (1.0 + margin, "0.35", "outside")):
+        for factor, color, label in (
+            (1.0 - margin, METHOD_COLORS[method], "inside"),
+            (1.0 + margin, "0.35", "outside"),
+        ):
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", RuntimeWarning)  # outside: meant to blow up
                 _, x, _ = simulate(m, k, b, 1.0, 0.0, factor * limit / omega, steps, method=method)
             shown = np.where(np.abs(x) < _RUN_CAP, np.abs(x), np.nan)  # stop the line at the cap
-            ax.semilogy(n, shown, color=color, lw=1.0,
-                        label=f"{label}: h·ω = {factor:g} × {limit:.3f}")
+            ax.semilogy(
+                n, shown, color=color, lw=1.0, label=f"{label}: h·ω = {factor:g} × {limit:.3f}"
+            )
             gone = ~np.isfinite(shown)
             if label == "outside" and gone.any():
                 end = min(steps, int(1.25 * np.argmax(gone)) + 1)
@@ -168,13 +197,18 @@ def effective_damping_figure(zetas=(0.0, 0.5), u_max: float = 3.0, methods=METHO
         of ``zetas[row]``, one line per method in the order of ``methods``.
     """
     u = np.linspace(u_max / n, u_max, n)
-    fig, axes = new_figure(len(zetas), 2, figsize=(9.0, 3.0 * len(zetas) + 0.4), sharex=True,
-                           squeeze=False)
+    fig, axes = new_figure(
+        len(zetas), 2, figsize=(9.0, 3.0 * len(zetas) + 0.4), sharex=True, squeeze=False
+    )
     for row, zeta in zip(axes, zetas):
         for method in methods:
             ez, er = effective_damping(method, u, zeta)
-            style = dict(color=METHOD_COLORS[method], lw=2 if method != "exact" else 1.2,
-                         ls="-" if method != "exact" else ":", label=METHOD_LABELS[method])
+            style = dict(
+                color=METHOD_COLORS[method],
+                lw=2 if method != "exact" else 1.2,
+                ls="-" if method != "exact" else ":",
+                label=METHOD_LABELS[method],
+            )
             row[0].plot(u, ez, **style)
             row[1].plot(u, er, **style)
         label_axes(row[0], y="effective ζ (dimensionless)")
@@ -189,9 +223,15 @@ def effective_damping_figure(zetas=(0.0, 0.5), u_max: float = 3.0, methods=METHO
 
 
 @styled
-def stable_pd_gains_figure(m: float = 1.0, dt: float = 1.0 / 60.0, k_max: float | None = None,
-                           b_max: float | None = None, n: int = 301, tlt_line: bool = False,
-                           cases=()):
+def stable_pd_gains_figure(
+    m: float = 1.0,
+    dt: float = 1.0 / 60.0,
+    k_max: float | None = None,
+    b_max: float | None = None,
+    n: int = 301,
+    tlt_line: bool = False,
+    cases=(),
+):
     """Where stable PD and semi-implicit Euler are stable in the plane of the two gains.
 
     Left: stable PD; right: semi-implicit Euler, both at step ``dt`` for mass ``m``; shaded where
@@ -234,22 +274,48 @@ def stable_pd_gains_figure(m: float = 1.0, dt: float = 1.0 / 60.0, k_max: float 
     cmap = ListedColormap(["white", _STABLE_FILL])
     for ax, method in zip(axes, ("stable_pd", "semi_implicit_euler")):
         stable = is_stable(method, m, k[None, :], b[:, None], dt)
-        ax.pcolormesh(k, b, stable.astype(float), cmap=cmap, vmin=0.0, vmax=1.0,
-                      shading="nearest", rasterized=True)
+        ax.pcolormesh(
+            k,
+            b,
+            stable.astype(float),
+            cmap=cmap,
+            vmin=0.0,
+            vmax=1.0,
+            shading="nearest",
+            rasterized=True,
+        )
         if method == "stable_pd":
             b_line = np.linspace(0.0, b_max, 200)
-            ax.plot(stable_pd_max_stiffness(m, b_line, dt), b_line, color="black", ls="--", lw=1.5,
-                    label="k = (4m + 2b·h) / (3h²)")
+            ax.plot(
+                stable_pd_max_stiffness(m, b_line, dt),
+                b_line,
+                color="black",
+                ls="--",
+                lw=1.5,
+                label="k = (4m + 2b·h) / (3h²)",
+            )
             if tlt_line:
-                ax.plot(k, k * dt, color=METHOD_COLORS["stable_pd"], ls="-.", lw=2,
-                        label="b = k·h (Tan, Liu & Turk)")
+                ax.plot(
+                    k,
+                    k * dt,
+                    color=METHOD_COLORS["stable_pd"],
+                    ls="-.",
+                    lw=2,
+                    label="b = k·h (Tan, Liu & Turk)",
+                )
             if len(cases):
                 _, k_case, b_case = zip(*cases)
                 ax.scatter(k_case, b_case, color="black", marker="o", s=25, zorder=3)
                 for label, kk, bb in cases:
                     ax.annotate(label, (kk, bb), xytext=(5, -12), textcoords="offset points")
-        ax.plot(k, 2.0 * np.sqrt(k * m), color=COLORS["underdamped"], ls=":", lw=2,
-                label="critical damping b = 2√(km)")
+        ax.plot(
+            k,
+            2.0 * np.sqrt(k * m),
+            color=COLORS["underdamped"],
+            ls=":",
+            lw=2,
+            label="critical damping b = 2√(km)",
+        )
         ax.set_xlim(0.0, k_max)
         ax.set_ylim(0.0, b_max)
         ax.set_title(f"{METHOD_LABELS[method]}, h = {_step_text(dt)} (shaded: stable)")
@@ -281,8 +347,10 @@ class Table:
         self.rows = [list(r) for r in rows]
 
     def __str__(self):
-        lines = ["| " + " | ".join(self.header) + " |",
-                 "|" + "---|" * 2 + "---:|" * (len(self.header) - 2)]
+        lines = [
+            "| " + " | ".join(self.header) + " |",
+            "|" + "---|" * 2 + "---:|" * (len(self.header) - 2),
+        ]
         lines += ["| " + " | ".join(r) + " |" for r in self.rows]
         return "\n".join(lines)
 
@@ -293,17 +361,18 @@ class Table:
         from html import escape
 
         head = "".join(f"<th>{escape(h)}</th>" for h in self.header)
+
         def cell(i, text):
             align = "left" if i < 2 else "right"
             return f'<td style="text-align:{align}">{escape(text)}</td>'
 
-        body = "".join("<tr>" + "".join(cell(i, c) for i, c in enumerate(r)) + "</tr>"
-                       for r in self.rows)
+        body = "".join(
+            "<tr>" + "".join(cell(i, c) for i, c in enumerate(r)) + "</tr>" for r in self.rows
+        )
         return f'<table class="table"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
 
 
-def stiffness_table(rates_hz=(60, 120), zetas=(0.0, 0.1, 0.5, 1.0, 2.0),
-                    methods=METHODS) -> Table:
+def stiffness_table(rates_hz=(60, 120), zetas=(0.0, 0.1, 0.5, 1.0, 2.0), methods=METHODS) -> Table:
     """Table of the largest stable stiffness per unit mass, k/m in 1/s^2.
 
     One row per (step rate, method), one column per damping ratio, from
@@ -321,6 +390,13 @@ def stiffness_table(rates_hz=(60, 120), zetas=(0.0, 0.1, 0.5, 1.0, 2.0),
     return Table(header, rows)
 
 
-__all__ = ["METHOD_COLORS", "METHOD_LABELS", "stability_regions_figure",
-           "boundary_runs_figure", "effective_damping_figure", "stable_pd_gains_figure",
-           "Table", "stiffness_table"]
+__all__ = [
+    "METHOD_COLORS",
+    "METHOD_LABELS",
+    "stability_regions_figure",
+    "boundary_runs_figure",
+    "effective_damping_figure",
+    "stable_pd_gains_figure",
+    "Table",
+    "stiffness_table",
+]

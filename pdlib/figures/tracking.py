@@ -51,8 +51,10 @@ def tracking_zoom_figure(run, zoom=None):
         zoom = (mid - 1.5 * run.sample_dt, mid + 1.5 * run.sample_dt)
     zoom = _validate.real_array("zoom", zoom)
     if zoom.shape != (2,) or not (t[0] <= zoom[0] < zoom[1] <= t[-1]):
-        raise ValueError(f"zoom must be (start, stop) within [{float(t[0])!r}, "
-                         f"{float(t[-1])!r}] s, got {zoom.tolist()!r}")
+        raise ValueError(
+            f"zoom must be (start, stop) within [{float(t[0])!r}, "
+            f"{float(t[-1])!r}] s, got {zoom.tolist()!r}"
+        )
     ref = run.reference
     fine = np.linspace(t[0], t[-1], 1200)
     frames = slice(0, None, n_sub)
@@ -62,23 +64,44 @@ def tracking_zoom_figure(run, zoom=None):
     fig, axes = new_figure(3, 1, figsize=(6.4, 8.0))
     ax = axes[0]
     ax.plot(fine, ref.position(fine), color=COLORS["reference"], lw=2.5, label="reference spline")
-    ax.plot(ref.times, ref.values, "D", color=COLORS["reference"], ms=7, mfc="white",
-            label="keyframes")
-    ax.plot(t[frames], run.x[frames], ".-", color=COLORS["critical"], lw=1, ms=5,
-            label=f"particle, one frame per {run.sample_dt:g} s")
+    ax.plot(
+        ref.times, ref.values, "D", color=COLORS["reference"], ms=7, mfc="white", label="keyframes"
+    )
+    ax.plot(
+        t[frames],
+        run.x[frames],
+        ".-",
+        color=COLORS["critical"],
+        lw=1,
+        ms=5,
+        label=f"particle, one frame per {run.sample_dt:g} s",
+    )
     ax.axvspan(*zoom, color=COLORS["muted"], alpha=0.25, lw=0)
     ax.set_title("at display rate (shaded: the window below)")
 
     ax = axes[1]
     ax.plot(tz, run.x_ref[inside], color=COLORS["reference"], lw=2.5, label="reference spline")
     steps_t = t[:-1][inside[:-1]]
-    ax.step(steps_t, run.x_d[inside[:-1]], where="post", color=COLORS["muted"], lw=1.2,
-            label="held target $x_d$")
+    ax.step(
+        steps_t,
+        run.x_d[inside[:-1]],
+        where="post",
+        color=COLORS["muted"],
+        lw=1.2,
+        label="held target $x_d$",
+    )
     keep = (run.t_samples >= zoom[0]) & (run.t_samples <= zoom[1])
-    ax.plot(run.t_samples[keep], ref.position(run.t_samples[keep]), "o",
-            color=COLORS["muted"], ms=6, label="samples")
-    ax.plot(tz, run.x[inside], color=COLORS["critical"], lw=1.8,
-            label=f"particle, every {run.dt:g} s")
+    ax.plot(
+        run.t_samples[keep],
+        ref.position(run.t_samples[keep]),
+        "o",
+        color=COLORS["muted"],
+        ms=6,
+        label="samples",
+    )
+    ax.plot(
+        tz, run.x[inside], color=COLORS["critical"], lw=1.8, label=f"particle, every {run.dt:g} s"
+    )
     ax.set_title("between frames: position")
 
     ax = axes[2]
@@ -118,7 +141,8 @@ def feedforward_figure(sweep, omega=None):
     """
     if not isinstance(sweep, StiffnessSweep):
         raise ValueError(
-            f"sweep must be a pdlib.tracking.StiffnessSweep, got {type(sweep).__name__}")
+            f"sweep must be a pdlib.tracking.StiffnessSweep, got {type(sweep).__name__}"
+        )
     if any(np.ndim(v) != 1 for v in sweep.lag.values()):
         raise ValueError("sweep must come from a scalar reference (one lag per stiffness)")
     k = sweep.k
@@ -128,20 +152,43 @@ def feedforward_figure(sweep, omega=None):
         if mode not in sweep.lag:
             continue
         style = MODE_STYLE[mode]
-        ax_lag.plot(k, 1e3 * sweep.lag[mode], ls="none", marker=style["marker"],
-                    color=style["color"], label=f"{mode}: measured")
-        ax_err.plot(k, sweep.rms[mode], ls="none", marker=style["marker"], color=style["color"],
-                    label=f"{mode}: measured")
+        ax_lag.plot(
+            k,
+            1e3 * sweep.lag[mode],
+            ls="none",
+            marker=style["marker"],
+            color=style["color"],
+            label=f"{mode}: measured",
+        )
+        ax_err.plot(
+            k,
+            sweep.rms[mode],
+            ls="none",
+            marker=style["marker"],
+            color=style["color"],
+            label=f"{mode}: measured",
+        )
         if omega is not None:
             b = sweep.zeta * critical_damping(sweep.m, fine)
             args = (sweep.m, fine, b, omega, mode, sweep.sample_dt, sweep.sample_at)
-            ax_lag.plot(fine, 1e3 * frequency_lag(*args), ls="--", color=style["color"],
-                        label=f"{mode}: predicted")
-            ax_err.plot(fine, np.abs(frequency_response(*args) - 1.0) / np.sqrt(2.0), ls="--",
-                        color=style["color"], label=f"{mode}: predicted")
+            ax_lag.plot(
+                fine,
+                1e3 * frequency_lag(*args),
+                ls="--",
+                color=style["color"],
+                label=f"{mode}: predicted",
+            )
+            ax_err.plot(
+                fine,
+                np.abs(frequency_response(*args) - 1.0) / np.sqrt(2.0),
+                ls="--",
+                color=style["color"],
+                label=f"{mode}: predicted",
+            )
     shift = (-0.5 if sweep.sample_at == "end" else 0.5) * sweep.sample_dt
-    ax_lag.axhline(1e3 * shift, color=COLORS["muted"], ls=":", lw=1.5,
-                   label="shift of the hold alone")
+    ax_lag.axhline(
+        1e3 * shift, color=COLORS["muted"], ls=":", lw=1.5, label="shift of the hold alone"
+    )
     ax_lag.axhline(0.0, color="0.5", lw=0.8)
     ax_lag.set_title("time shift that best aligns particle and reference")
     ax_err.set_yscale("log")

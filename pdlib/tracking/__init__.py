@@ -25,15 +25,28 @@ acceleration.
 from __future__ import annotations
 
 from .feedforward import feedforward_target, ramp_lag
-from .frequency import (frequency_lag, frequency_response, simulated_response,
-                        stiffness_for_error)
+from .frequency import frequency_lag, frequency_response, simulated_response, stiffness_for_error
 from .metrics import lag, max_error, rms_error
 from .reference import BOUNDARY_CONDITIONS, ReferenceMotion
 from .simulation import FEEDFORWARD, SAMPLE_AT, Tracking, track
 from .sweeps import StiffnessSweep, stiffness_sweep
 
 __all__ = [
-    "FEEDFORWARD", "SAMPLE_AT", "BOUNDARY_CONDITIONS", "ReferenceMotion", "Tracking", "track",
-    "frequency_response", "frequency_lag", "stiffness_for_error", "simulated_response", "lag",
-    "rms_error", "max_error", "StiffnessSweep", "stiffness_sweep", "ramp_lag", "feedforward_target",
+    "FEEDFORWARD",
+    "SAMPLE_AT",
+    "BOUNDARY_CONDITIONS",
+    "ReferenceMotion",
+    "Tracking",
+    "track",
+    "frequency_response",
+    "frequency_lag",
+    "stiffness_for_error",
+    "simulated_response",
+    "lag",
+    "rms_error",
+    "max_error",
+    "StiffnessSweep",
+    "stiffness_sweep",
+    "ramp_lag",
+    "feedforward_target",
 ]

@@ -16,8 +16,6 @@ force :math:`k r + b\\dot r + m\\ddot r - k x - b\\dot x`.
 
 from __future__ import annotations
 
-import numpy as np
-
 from .. import _validate
 
 
@@ -98,8 +96,10 @@ def feedforward_target(r, r_dot, r_ddot, m, k, b):
     >>> feedforward_target([0.0, 1.0], [1.0, 1.0], [0.0, -2.0], m=1.0, k=4.0, b=4.0).tolist()
     [1.0, 1.5]
     """
-    r, r_dot, r_ddot = (_validate.real_array(name, value)
-                        for name, value in (("r", r), ("r_dot", r_dot), ("r_ddot", r_ddot)))
+    r, r_dot, r_ddot = (
+        _validate.real_array(name, value)
+        for name, value in (("r", r), ("r_dot", r_dot), ("r_ddot", r_ddot))
+    )
     m, k, b = _validate.positive("m", m), _validate.positive("k", k), _validate.nonnegative("b", b)
     r, r_dot, r_ddot, m, k, b = _validate.broadcast(r=r, r_dot=r_dot, r_ddot=r_ddot, m=m, k=k, b=b)
     return _validate.unwrap(r + (b * r_dot + m * r_ddot) / k)

@@ -15,7 +15,6 @@ from .. import _validate
 from ..model import critical_damping_unchecked
 from .simulation import FEEDFORWARD, SAMPLE_AT
 
-
 #: Stiffnesses of the coarse search of :func:`stiffness_for_error`, log-spaced.
 SEARCH_GRID = 513
 
@@ -120,8 +119,9 @@ def frequency_lag(m, k, b, omega, feedforward="none", sample_dt=0.0, sample_at="
     return _validate.unwrap(-(loop + hold) / args[3])
 
 
-def stiffness_for_error(m, omega, error, feedforward="none", zeta=1.0, sample_dt=0.0,
-                        sample_at="end", k_max=1e12):
+def stiffness_for_error(
+    m, omega, error, feedforward="none", zeta=1.0, sample_dt=0.0, sample_at="end", k_max=1e12
+):
     """Stiffness at which a sinusoidal reference is tracked with a given relative error.
 
     Solves :math:`|H(k) - 1| =` ``error`` for ``k``, ``H`` the :func:`frequency_response` of a
@@ -189,8 +189,9 @@ def stiffness_for_error(m, omega, error, feedforward="none", zeta=1.0, sample_dt
 
     def excess(log_k):
         k = np.exp(log_k)
-        h = _response(m, k, zeta * critical_damping_unchecked(m, k), omega, feedforward,
-                      sample_dt, sample_at)
+        h = _response(
+            m, k, zeta * critical_damping_unchecked(m, k), omega, feedforward, sample_dt, sample_at
+        )
         return np.abs(h - 1.0) - error
 
     grid = np.linspace(np.log(k_min), np.log(k_max), SEARCH_GRID)
@@ -204,8 +205,9 @@ def stiffness_for_error(m, omega, error, feedforward="none", zeta=1.0, sample_dt
             f"{errors.max():.6g}, starting at {errors[0]:.6g}"
         )
     i = crossings[0]
-    return float(np.exp(brentq(lambda x: float(excess(x)), grid[i], grid[i + 1],
-                               xtol=1e-14, rtol=1e-13)))
+    return float(
+        np.exp(brentq(lambda x: float(excess(x)), grid[i], grid[i + 1], xtol=1e-14, rtol=1e-13))
+    )
 
 
 def simulated_response(m, k, b, omega, feedforward="none", periods=2, rtol=1e-10):
@@ -243,8 +245,9 @@ def simulated_response(m, k, b, omega, feedforward="none", periods=2, rtol=1e-10
     (0.5, -1.570796)
     """
     feedforward = _validate.one_of("feedforward", feedforward, FEEDFORWARD, quote=True)
-    m, k, b = (_validate.positive_scalar(name, value)
-               for name, value in (("m", m), ("k", k), ("b", b)))
+    m, k, b = (
+        _validate.positive_scalar(name, value) for name, value in (("m", m), ("k", k), ("b", b))
+    )
     omega = _validate.positive_scalar("omega", omega)
     if isinstance(periods, bool) or not isinstance(periods, (int, np.integer)) or periods < 1:
         raise ValueError(f"periods must be an integer >= 1, got {periods!r}")
@@ -260,12 +263,24 @@ def simulated_response(m, k, b, omega, feedforward="none", periods=2, rtol=1e-10
     decay = (b - np.sqrt(max(b * b - 4 * m * k, 0.0))) / (2 * m)
     settle = 40.0 / decay
     t_fit = settle + np.linspace(0.0, 2 * np.pi * periods / omega, 64 * periods + 1)
-    sol = solve_ivp(rhs, (0.0, t_fit[-1]), [0.0, omega], method="DOP853", t_eval=t_fit,
-                    rtol=rtol, atol=rtol / 100)
+    sol = solve_ivp(
+        rhs,
+        (0.0, t_fit[-1]),
+        [0.0, omega],
+        method="DOP853",
+        t_eval=t_fit,
+        rtol=rtol,
+        atol=rtol / 100,
+    )
     basis = np.column_stack([np.sin(omega * t_fit), np.cos(omega * t_fit)])
     re, im = np.linalg.lstsq(basis, sol.y[0], rcond=None)[0]
     return complex(re, im)
 
 
-__all__ = ["SEARCH_GRID", "frequency_response", "frequency_lag", "stiffness_for_error",
-           "simulated_response"]
+__all__ = [
+    "SEARCH_GRID",
+    "frequency_response",
+    "frequency_lag",
+    "stiffness_for_error",
+    "simulated_response",
+]

@@ -22,13 +22,16 @@ LAG_GRID = 201
 def _check_tracking(tracking):
     if not isinstance(tracking, Tracking):
         raise ValueError(
-            f"tracking must be a pdlib.tracking.Tracking, got {type(tracking).__name__}")
+            f"tracking must be a pdlib.tracking.Tracking, got {type(tracking).__name__}"
+        )
 
 
 def _bounds(start, stop):
     """``start`` and ``stop`` as floats, or ``None`` where not given."""
-    return tuple(None if value is None else _validate.real_scalar(name, value)
-                 for name, value in (("start", start), ("stop", stop)))
+    return tuple(
+        None if value is None else _validate.real_scalar(name, value)
+        for name, value in (("start", start), ("stop", stop))
+    )
 
 
 def _window(t, start, stop, lo, hi):
@@ -212,11 +215,19 @@ def lag_unchecked(tracking, max_lag, start, stop, grid):
         def cost_n(tau, n=n):
             return _time_average((xs[:, n] - shifted(tau)[:, column[n]]) ** 2, ts)
 
-        res = minimize_scalar(cost_n, bounds=(a, c), method="bounded",
-                              options={"xatol": 1e-10 * max(max_lag, 1e-3)})
+        res = minimize_scalar(
+            cost_n, bounds=(a, c), method="bounded", options={"xatol": 1e-10 * max(max_lag, 1e-3)}
+        )
         out[n] = res.x if res.fun <= cost[i, n] else taus[i]
     return _validate.unwrap(out.reshape(batch))
 
 
-__all__ = ["LAG_GRID", "rms_error", "max_error", "lag", "rms_error_unchecked", "max_error_unchecked",
-           "lag_unchecked"]
+__all__ = [
+    "LAG_GRID",
+    "rms_error",
+    "max_error",
+    "lag",
+    "rms_error_unchecked",
+    "max_error_unchecked",
+    "lag_unchecked",
+]

@@ -55,7 +55,8 @@ class ReferenceMotion:
         times = _validate.real_array("times", times)
         if times.ndim != 1:
             raise ValueError(
-                f"times must be a 1-D array of keyframe times, got shape {times.shape}")
+                f"times must be a 1-D array of keyframe times, got shape {times.shape}"
+            )
         if times.size < 2:
             raise ValueError(f"at least two keyframes are needed, got {times.size}")
         gaps = np.diff(times)
@@ -150,9 +151,11 @@ class ReferenceMotion:
         return self._spline(t, nu)
 
     def __repr__(self) -> str:
-        return (f"ReferenceMotion({self._times.size} keyframes on "
-                f"[{self.start:g}, {self.end:g}] s, "
-                f"value shape {self.value_shape}, bc_type={self._bc_type!r})")
+        return (
+            f"ReferenceMotion({self._times.size} keyframes on "
+            f"[{self.start:g}, {self.end:g}] s, "
+            f"value shape {self.value_shape}, bc_type={self._bc_type!r})"
+        )
 
 
 def check_reference(reference) -> ReferenceMotion:

@@ -93,8 +93,7 @@ class Tracking:
 
 def _counts(reference, dt, sample_dt):
     """Steps per sample interval, and whole sample intervals within the reference."""
-    return (int(round(sample_dt / dt)),
-            int(np.floor(reference.duration / sample_dt + 1e-9)))
+    return (int(round(sample_dt / dt)), int(np.floor(reference.duration / sample_dt + 1e-9)))
 
 
 def check_hold(reference, dt, sample_dt) -> None:
@@ -127,8 +126,19 @@ def _hold(samples: np.ndarray, n_sub: int, ndim: int) -> np.ndarray:
     return held.reshape(held.shape[:1] + (1,) * pad + held.shape[1:])
 
 
-def track(reference, m, k, b, dt, sample_dt, feedforward="none", method="semi_implicit_euler",
-          sample_at="end", x0=None, v0=None) -> Tracking:
+def track(
+    reference,
+    m,
+    k,
+    b,
+    dt,
+    sample_dt,
+    feedforward="none",
+    method="semi_implicit_euler",
+    sample_at="end",
+    x0=None,
+    v0=None,
+) -> Tracking:
     """Track a reference motion with a PD controller whose target is sampled and held.
 
     The reference is sampled every ``sample_dt`` and each sample is held as the target for one
@@ -214,8 +224,9 @@ def track(reference, m, k, b, dt, sample_dt, feedforward="none", method="semi_im
     x0 = _start(reference, 0) if x0 is None else _validate.real_array("x0", x0)
     v0 = _start(reference, 1) if v0 is None else _validate.real_array("v0", v0)
     _validate.broadcast(m=m, k=k, b=b, x0=x0, v0=v0)  # names the arguments that do not fit
-    return track_unchecked(reference, m, k, b, dt, sample_dt, feedforward, method, sample_at,
-                           x0, v0)
+    return track_unchecked(
+        reference, m, k, b, dt, sample_dt, feedforward, method, sample_at, x0, v0
+    )
 
 
 def _start(reference, nu):
@@ -223,8 +234,9 @@ def _start(reference, nu):
     return reference.derivative_unchecked(reference.start, nu)
 
 
-def track_unchecked(reference, m, k, b, dt, sample_dt, feedforward, method, sample_at,
-                    x0=None, v0=None) -> Tracking:
+def track_unchecked(
+    reference, m, k, b, dt, sample_dt, feedforward, method, sample_at, x0=None, v0=None
+) -> Tracking:
     """:func:`track`; arguments are trusted: validated by the caller.
 
     ``m, k, b`` are float arrays that broadcast with the reference's value shape, ``dt`` and
@@ -257,9 +269,20 @@ def track_unchecked(reference, m, k, b, dt, sample_dt, feedforward, method, samp
     x_ref = _hold(reference.derivative_unchecked(t_ref, 0), 1, ndim)
     v_ref = _hold(reference.derivative_unchecked(t_ref, 1), 1, ndim)
     return Tracking(
-        t=t, x=traj.x, v=traj.v, x_ref=x_ref, v_ref=v_ref,
-        t_samples=t_samples, x_d=x_d, v_d=v_d, reference=reference, feedforward=feedforward,
-        sample_at=sample_at, method=method, dt=dt, sample_dt=sample_dt,
+        t=t,
+        x=traj.x,
+        v=traj.v,
+        x_ref=x_ref,
+        v_ref=v_ref,
+        t_samples=t_samples,
+        x_d=x_d,
+        v_d=v_d,
+        reference=reference,
+        feedforward=feedforward,
+        sample_at=sample_at,
+        method=method,
+        dt=dt,
+        sample_dt=sample_dt,
     )
 
 

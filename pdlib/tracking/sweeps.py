@@ -32,8 +32,20 @@ class StiffnessSweep(NamedTuple):
     max: dict
 
 
-def stiffness_sweep(reference, m, stiffnesses, dt, sample_dt, zeta=1.0, feedforward=FEEDFORWARD,
-                    method="exact", sample_at="end", max_lag=None, start=None, stop=None):
+def stiffness_sweep(
+    reference,
+    m,
+    stiffnesses,
+    dt,
+    sample_dt,
+    zeta=1.0,
+    feedforward=FEEDFORWARD,
+    method="exact",
+    sample_at="end",
+    max_lag=None,
+    start=None,
+    stop=None,
+):
     """Lag, RMS and maximum error of each feedforward mode for a range of stiffnesses.
 
     Every stiffness gets the damping ``b = zeta * 2 sqrt(k m)`` (critical by default); all of
@@ -76,7 +88,8 @@ def stiffness_sweep(reference, m, stiffnesses, dt, sample_dt, zeta=1.0, feedforw
     k = _validate.positive("stiffnesses", stiffnesses)
     if k.ndim != 1 or k.size < 1:
         raise ValueError(
-            f"stiffnesses must be a 1-D array of at least one value, got shape {k.shape}")
+            f"stiffnesses must be a 1-D array of at least one value, got shape {k.shape}"
+        )
     zeta = _validate.nonnegative_scalar("zeta", zeta)
     modes = (feedforward,) if isinstance(feedforward, str) else tuple(feedforward)
     if not modes:
@@ -104,8 +117,17 @@ def stiffness_sweep(reference, m, stiffnesses, dt, sample_dt, zeta=1.0, feedforw
         lags[mode] = np.asarray(lag_unchecked(run, max_lag, start, stop, LAG_GRID))
         rms[mode] = np.asarray(rms_error_unchecked(run, start, stop))
         peak[mode] = np.asarray(max_error_unchecked(run, start, stop))
-    return StiffnessSweep(k=k, b=b, m=m, zeta=zeta, sample_dt=sample_dt,
-                          sample_at=sample_at, lag=lags, rms=rms, max=peak)
+    return StiffnessSweep(
+        k=k,
+        b=b,
+        m=m,
+        zeta=zeta,
+        sample_dt=sample_dt,
+        sample_at=sample_at,
+        lag=lags,
+        rms=rms,
+        max=peak,
+    )
 
 
 __all__ = ["StiffnessSweep", "stiffness_sweep"]

@@ -9,7 +9,6 @@ opaque background of its own, which keeps its dark text legible whatever the pag
 from __future__ import annotations
 
 import pytest
-
 from test_site import PAGES
 
 
@@ -23,10 +22,14 @@ def test_no_serious_accessibility_violation(survey, page, scheme):
 
 @pytest.mark.parametrize("page", PAGES)
 def test_every_figure_has_an_opaque_background_of_its_own(survey, page):
-    assert survey(page, "dark").see_through == [], \
+    assert survey(page, "dark").see_through == [], (
         f"figures without a background of their own on {page}: {survey(page, 'dark').see_through}"
+    )
 
 
 def test_the_figure_check_reads_figures(survey):
     """The check above is not vacuous: the chapters' figures are there to be read."""
-    assert sum(len(survey(p, "dark").reading["images"]) for p in PAGES if p.startswith("chapters/")) >= 20
+    assert (
+        sum(len(survey(p, "dark").reading["images"]) for p in PAGES if p.startswith("chapters/"))
+        >= 20
+    )

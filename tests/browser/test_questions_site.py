@@ -21,8 +21,8 @@ import threading
 
 import numpy as np
 import pytest
-
 from conftest import AXE, ROOT, SITE
+
 from pdlib.checks import QUESTIONS
 from pdlib.exercises import site_keys
 
@@ -62,9 +62,26 @@ class _Quiet(http.server.SimpleHTTPRequestHandler):
 def certificate(tmp_path_factory):
     """A self-signed certificate for 127.0.0.1, made with openssl."""
     folder = tmp_path_factory.mktemp("tls")
-    subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "1",
-                    "-subj", "/CN=127.0.0.1", "-keyout", str(folder / "key.pem"),
-                    "-out", str(folder / "cert.pem")], check=True, capture_output=True)
+    subprocess.run(
+        [
+            "openssl",
+            "req",
+            "-x509",
+            "-newkey",
+            "rsa:2048",
+            "-nodes",
+            "-days",
+            "1",
+            "-subj",
+            "/CN=127.0.0.1",
+            "-keyout",
+            str(folder / "key.pem"),
+            "-out",
+            str(folder / "cert.pem"),
+        ],
+        check=True,
+        capture_output=True,
+    )
     return folder / "cert.pem", folder / "key.pem"
 
 
@@ -77,8 +94,10 @@ def serve(certificate):
         if (edition, scheme) not in servers:
             root = site_of(edition)
             if root is None:
-                pytest.fail(f"no {edition} site built: run `make book`"
-                            + (" and `make publish`" if edition == "public" else ""))
+                pytest.fail(
+                    f"no {edition} site built: run `make book`"
+                    + (" and `make publish`" if edition == "public" else "")
+                )
             handler = functools.partial(_Quiet, directory=str(root))
             server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
             if scheme == "https":
@@ -100,8 +119,9 @@ class Visit:
 
     def __init__(self, browser, url: str, color_scheme: str = "light", javascript: bool = True):
         self.external, self.errors = [], []
-        self.context = browser.new_context(color_scheme=color_scheme, ignore_https_errors=True,
-                                           java_script_enabled=javascript)
+        self.context = browser.new_context(
+            color_scheme=color_scheme, ignore_https_errors=True, java_script_enabled=javascript
+        )
         self.context.add_init_script(NO_SUBTLE)
 
         def route(r):
@@ -168,8 +188,9 @@ def test_every_option_of_every_choice_question_gets_the_notebook_s_message(serve
             pages[question.notebook] = visit(serve(edition) + page_of(question))
         v = pages[question.notebook]
         form = v.form(question.id)
-        assert form.locator("input[type=radio]").evaluate_all("els => els.map(e => e.value)") \
-            == list(question.options)
+        assert form.locator("input[type=radio]").evaluate_all(
+            "els => els.map(e => e.value)"
+        ) == list(question.options)
         for option in question.options:
             verdict = question.judge(option)
             assert v.choose(question.id, option) == (verdict.status, verdict.message)
@@ -202,27 +223,51 @@ def test_the_page_s_routines_are_python_s(serve, visit, edition):
     rng = np.random.default_rng(11)
     texts = ["", "abc", "é ✔ \u0000 x", *("q" * n for n in (54, 55, 56, 63, 64, 65, 119, 200))]
     texts += ["".join(map(chr, rng.integers(32, 0x2FFF, int(n)))) for n in rng.integers(0, 150, 40)]
-    assert v.page.evaluate("ts => ts.map(t => pdlibSha256.hex(t))", texts) \
-        == [hashlib.sha256(t.encode("utf-8")).hexdigest() for t in texts]
+    assert v.page.evaluate("ts => ts.map(t => pdlibSha256.hex(t))", texts) == [
+        hashlib.sha256(t.encode("utf-8")).hexdigest() for t in texts
+    ]
 
     values = [float(x) for x in rng.lognormal(0.0, 10.0, 600) * rng.choice([-1.0, 1.0], 600)]
-    values += [0.0, -0.0, 5e-324, 1.7e308, 1.0, 1.001, 0.999, 123456.5, 999998.5, 999999.5,
-               0.125, 1e-5, 1e16, 100000.0, 1e6, 2.5e-5]
+    values += [
+        0.0,
+        -0.0,
+        5e-324,
+        1.7e308,
+        1.0,
+        1.001,
+        0.999,
+        123456.5,
+        999998.5,
+        999999.5,
+        0.125,
+        1e-5,
+        1e16,
+        100000.0,
+        1e6,
+        2.5e-5,
+    ]
     for rtol, atol in ((1e-3, 0.0), (5e-3, 0.0), (1e-3, 1e-3), (0.05, 2.0)):
-        got = v.page.evaluate(f"vs => vs.map(x => pdlibQuestions.gridToken(x, {rtol}, {atol}))",
-                              values)
+        got = v.page.evaluate(
+            f"vs => vs.map(x => pdlibQuestions.gridToken(x, {rtol}, {atol}))", values
+        )
         assert got == [site_keys.grid_token(x, rtol, atol) for x in values]
-    assert v.page.evaluate("vs => vs.map(pdlibQuestions.formatG)", values) \
-        == [f"{x:g}" for x in values]
+    assert v.page.evaluate("vs => vs.map(pdlibQuestions.formatG)", values) == [
+        f"{x:g}" for x in values
+    ]
 
     for question in QUESTIONS.values():
         data = site_keys.payload(question.id)
-        answers = list(question.options) if question.kind == "choice" else [
-            question.expected() * f for f in (1.0, 1.0007, 0.99, 3.0, -1.0)]
-        got = v.page.evaluate("([d, as]) => as.map(a => pdlibQuestions.verdict(d, a))",
-                              [data, answers])
-        assert [(g["status"], g["message"]) for g in got] \
-            == [site_keys.site_verdict(data, a) for a in answers]
+        answers = (
+            list(question.options)
+            if question.kind == "choice"
+            else [question.expected() * f for f in (1.0, 1.0007, 0.99, 3.0, -1.0)]
+        )
+        got = v.page.evaluate(
+            "([d, as]) => as.map(a => pdlibQuestions.verdict(d, a))", [data, answers]
+        )
+        assert [(g["status"], g["message"]) for g in got] == [
+            site_keys.site_verdict(data, a) for a in answers
+        ]
     assert v.page.evaluate("window.crypto.subtle === undefined")
 
 

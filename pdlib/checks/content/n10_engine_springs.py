@@ -203,17 +203,20 @@ guard_after_crossing = register(
         options=("a", "b", "c", "d"),
         key="23fa6a256f83905c7299433a6ebf355276f7dd3c4a63e674a638ed06c86b83cb",
         feedback={
-            "2ff7a44a194b9114ff34faaa4f778c0aae166fe4c3034146a54d8616e23fd316":
+            "2ff7a44a194b9114ff34faaa4f778c0aae166fe4c3034146a54d8616e23fd316": (
                 "That is what the critically damped particle itself does: thrown fast enough it "
                 "crosses its target once and comes back. SmoothDamp's last lines catch a step that "
-                "lands past the target and replace its result.",
-            "63e67ff110789e4c8132ddd81cc539c21375337562efc7031459aa4419e67411":
+                "lands past the target and replace its result."
+            ),
+            "63e67ff110789e4c8132ddd81cc539c21375337562efc7031459aa4419e67411": (
                 "Critical damping does not prevent a crossing: a particle thrown at its target "
                 "faster than omega times its distance passes it once. The step lands past the "
-                "target, and the guard, not the damping, decides what is returned.",
-            "61031a2c8c9b250201948589b0015114179e583f4f11b883f026231e4caaac5b":
+                "target, and the guard, not the damping, decides what is returned."
+            ),
+            "61031a2c8c9b250201948589b0015114179e583f4f11b883f026231e4caaac5b": (
                 "The guard sets the velocity too: it returns (output - target) / dt with the "
-                "output moved onto the target, which is zero. The velocity jumps to 0 in one frame.",
+                "output moved onto the target, which is zero. The velocity jumps to 0 in one frame."
+            ),
         },
     )
 )
