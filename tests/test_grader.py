@@ -121,6 +121,7 @@ def _submissions(subs: Path) -> None:
 
     _put(subs, "twice", f"{DESIRED}.ipynb", _blank())
     _put(subs, "twice", f"resubmitted_{DESIRED}.ipynb", _source())
+    os.utime(subs / "twice" / f"{DESIRED}.ipynb", (1e9, 1e9))  # the older copy
     _put(subs, "dave", f"{SPRING}.ipynb", _source(SPRING))
     nb = _blank()
     nb.cells.append(nbformat.v4.new_code_cell("print('<script>alert(1)</script>')"))
@@ -286,7 +287,7 @@ def test_copying_is_flagged_scored_zero_and_listed(graded, capsys):
     assert suite.get("failures") == "1" and suite.find("testcase/failure") is not None
 
 
-def test_the_gradebook_counts_the_better_of_two_copies(graded):
+def test_the_gradebook_counts_the_latest_of_two_copies(graded):
     twice = graded["by"]["twice"]
     assert isinstance(twice, list) and len(twice) == 2
     assert sorted(n["points"] for n in twice) == [0, DESIRED_POINTS]
@@ -298,7 +299,8 @@ def test_the_csv_gradebook(graded):
     rows = list(csv.reader(io.StringIO(graded["csv"].read_text(encoding="utf-8"), newline="")))
     names = [n for n in checks.CATALOGUE if n in {"steady_state", "pd_force"} or checks.CATALOGUE[n].notebook == SPRING]
     names += [q for q in checks.QUESTIONS if checks.QUESTIONS[q].notebook in (DESIRED, SPRING)]
-    assert rows[0] == ["student", *names, "total"]
+    assert rows[0] == ["student", "name", *names, f"{DESIRED} total", f"{SPRING} total", "total",
+                       "late", "attempt"]
     by = {r[0]: dict(zip(rows[0], r)) for r in rows[1:]}
     assert len(by) == len(graded["data"]["students"])
     assert by["twice"]["steady_state"] == "1" and by["twice"]["total"] == str(DESIRED_POINTS)
@@ -562,8 +564,9 @@ def test_the_command_writes_every_report_and_exits_0_whatever_the_scores(tmp_pat
     assert data["seed"] == 11 and data["sandbox"]["enabled"] is False
     assert data["students"] == {"alice": {"points": 0, "max_points": DESIRED_POINTS}}
     assert ET.parse(out["junit"]).getroot().tag == "testsuites"
-    assert out["csv"].read_text().splitlines()[0] == ",".join(["student", "steady_state", "pd_force",
-                                                               *DESIRED_QUESTIONS, "total"])
+    assert out["csv"].read_text().splitlines()[0] == ",".join(
+        ["student", "name", "steady_state", "pd_force", *DESIRED_QUESTIONS, f"{DESIRED} total",
+         "total", "late", "attempt"])
     assert (tmp_path / "fb" / "alice" / f"{DESIRED}.html").exists()
 
 

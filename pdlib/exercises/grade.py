@@ -37,9 +37,9 @@ import nbformat
 
 from .. import checks
 from ..checks import engine, questions, running, transfer
-from . import copying
-from .kernel import execute
+from . import copying, intake
 from . import sandbox as sandboxing
+from .kernel import execute
 from .report import (
     SYMBOLS,
     ExerciseResult,
@@ -421,27 +421,25 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
     return result
 
 
-def _find(root: Path, exclude) -> list[Path]:
-    skip = [Path(p).resolve() for p in exclude if p is not None]
-    found = []
-    for p in sorted(root.rglob("*.ipynb")):
-        if ".ipynb_checkpoints" in p.parts or not p.is_file():
-            continue
-        if any(s == p.resolve() or s in p.resolve().parents for s in skip):
-            continue
-        found.append(p)
-    return found
+def _placed(result: NotebookResult, sub: "intake.Submission") -> NotebookResult:
+    """``result`` with the student, name, place and attempt the download gives it."""
+    result.path, result.student, result.name = sub.shown, sub.student, sub.name
+    result.late, result.attempt, result.mtime = sub.late, sub.attempt, sub.mtime
+    return result
 
 
 def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress: bool = True,
           sandbox: bool = True, seed: int | None = None, memory: int | str = 2 * 1024**3,
-          exclude=()) -> Report:
-    """Grade every ``.ipynb`` under ``submissions`` (recursively), in parallel.
+          exclude=(), layout: str = "auto", names: str | None = None, copies: str = "latest",
+          only=None, zip_limits: "intake.ZipLimits" = intake.ZipLimits(),
+          students_found=None) -> Report:
+    """Grade every ``.ipynb`` of ``submissions`` (a folder, recursively, or a zip), in parallel.
 
     Parameters
     ----------
-    submissions : path
-        The submissions folder: one folder per student, or files named after the student.
+    submissions : path or list of path
+        Downloads, each a folder or a ``.zip`` (:func:`pdlib.exercises.intake.collect`):
+        one folder per student, files named after the student, or an LMS's layout.
     timeout : float
         Seconds each notebook's cells may run (> 0).
     jobs : int, optional
@@ -458,6 +456,18 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
         Memory of each sandbox, in bytes or as ``"2G"``.
     exclude : iterable of path
         Files or folders under ``submissions`` not to grade (e.g. the feedback folder).
+    layout : str
+        One of :data:`pdlib.exercises.intake.LAYOUTS`.
+    names : str, optional
+        ``--names``: a regular expression that replaces the layout.
+    copies : str
+        Which copy of a student's exercise notebook counts: ``"latest"`` or ``"best"``.
+    only : iterable of str, optional
+        Grade only these students (every one must have a submission).
+    zip_limits : pdlib.exercises.intake.ZipLimits
+    students_found : callable, optional
+        Called with the set of every student found, before anything is graded (and before
+        ``only`` selects); an exception it raises stops the run.
 
     Returns
     -------
@@ -470,9 +480,13 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
     pdlib.exercises.sandbox.SandboxUnavailable
         If ``sandbox`` is true and no sandbox can be made here.
     """
-    root = Path(submissions)
-    if not root.is_dir():
-        raise ValueError(f"submissions must be a directory, got {root}")
+    sources = [Path(s) for s in (submissions if isinstance(submissions, (list, tuple))
+                                 else [submissions])]
+    for source in sources:
+        if not (source.is_dir() or source.is_file()):
+            raise ValueError(f"submissions must be a folder or a .zip, got {source}")
+    if copies not in ("latest", "best"):
+        raise ValueError(f"--copies must be latest or best, not {copies!r}")
     if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
         raise ValueError(f"--timeout must be a positive number of seconds, not {timeout}")
     if jobs is not None and jobs < 1:
@@ -488,10 +502,26 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
     else:
         detail = "--no-sandbox: the submissions ran with the grader's own rights"
     seed = secrets.randbits(32) if seed is None else int(seed)
-    report = Report(seed, {"enabled": bool(sandbox), "detail": detail}, str(root))
-    paths = _find(root, exclude)
+    report = Report(seed, {"enabled": bool(sandbox), "detail": detail},
+                    str(sources[0]) if len(sources) == 1 else ", ".join(map(str, sources)),
+                    copies=copies)
     jobs = jobs or os.cpu_count() or 1
     with tempfile.TemporaryDirectory(prefix="pdlib-grade-run-") as tmp:
+        subs = []
+        for i, source in enumerate(sources):
+            found = intake.collect(source, Path(tmp) / f"source-{i}", layout=layout, names=names,
+                                   exclude=exclude, zip_limits=zip_limits)
+            subs += found.submissions
+            report.notes += found.notes
+        if students_found is not None:
+            students_found({s.student for s in subs})
+        if only is not None:
+            wanted = set(only)
+            unknown = wanted - {s.student for s in subs}
+            if unknown:
+                raise ValueError(f"--only: no submission of {', '.join(sorted(unknown))}")
+            subs = [s for s in subs if s.student in wanted]
+        paths = subs
         try:
             mpl_cache = sandboxing.prepare_matplotlib_cache(Path(tmp) / "matplotlib")
         except Exception:  # without the cache each run builds its own: slower, not wrong
@@ -499,17 +529,20 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
         bar = _progress_bar(len(paths), progress)
         lock = threading.Lock()
 
-        def one(path: Path) -> NotebookResult:
+        def one(sub: "intake.Submission") -> NotebookResult:
+            path, root = sub.path, sub.path.parent
             if bar is not None:
                 with lock:
-                    name = str(path.relative_to(root))
+                    name = sub.shown
                     bar.set_postfix_str(name if len(name) <= 60 else "…" + name[-59:])
             start = time.perf_counter()
             try:
-                return grade_submission(path, root, seed=seed, timeout=timeout, limits=limits,
-                                        use_sandbox=sandbox, mpl_cache=mpl_cache)
+                return _placed(grade_submission(path, root, seed=seed, timeout=timeout,
+                                                limits=limits, use_sandbox=sandbox,
+                                                mpl_cache=mpl_cache), sub)
             except Exception as exc:  # one submission must never stop the run
-                return _not_graded(path, root, "error", f"{type(exc).__name__}: {str(exc)[:300]}", start)
+                return _placed(_not_graded(path, root, "error",
+                                           f"{type(exc).__name__}: {str(exc)[:300]}", start), sub)
 
         try:
             with ThreadPoolExecutor(max_workers=jobs) as pool:
@@ -521,6 +554,7 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
             if bar is not None:
                 bar.close()
     report.notebooks.sort(key=lambda r: r.path)
+    report.count()
     return report
 
 

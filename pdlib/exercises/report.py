@@ -13,13 +13,14 @@ The writers here take that report:
 - :func:`write_csv`: the gradebook, one row per student, for a spreadsheet or an LMS import;
 - :func:`write_feedback`: per submission, the executed notebook and an HTML page to hand back.
 
-A student who hands in two copies of the same exercise notebook is graded on the copy with the
-higher score (the copies are not merged exercise by exercise); the report lists both.
+When a student hands in several copies of one exercise notebook, the latest counts (the LMS
+attempt number where the file name has one, then the file's modification time; see
+:meth:`Report.counted`), or with ``copies="best"`` the one with the most points; the copies are
+never merged item by item, and the report lists every copy and which counted.
 """
 
 from __future__ import annotations
 
-import csv
 import html
 import json
 import os
@@ -35,10 +36,14 @@ from .. import checks
 from ..checks import questions
 
 #: Symbols of the exercise statuses in the printed table.
-SYMBOLS = {"passed": "✔", "failed": "✘", "not attempted": "…", "error": "!", "flagged": "⚑"}
+SYMBOLS = {"passed": "✔", "failed": "✘", "not attempted": "…", "error": "!", "flagged": "⚑",
+           "overridden": "✎"}
+#: How a student's copies of one exercise notebook are chosen from.
+COPIES = ("latest", "best")
 
 #: Which status shows for a student when two copies of a notebook score the same.
 _RANK = {"passed": 4, "flagged": 3, "failed": 2, "not attempted": 1, "error": 0}
+_EXERCISE_KEYS = ("status", "message", "points", "max_points", "flags")
 
 
 @dataclass
@@ -55,6 +60,9 @@ class ExerciseResult:
         Points earned (the exercise's points when passed, else 0) and that could be.
     flags : list of str
         Why the solution is flagged as copied; empty when it is not.
+    override : dict or None
+        An instructor's override (:mod:`pdlib.exercises.overrides`): ``points``, ``comment``
+        and the ``status`` and ``points`` the grader had given; ``None`` without one.
     """
 
     status: str
@@ -62,17 +70,26 @@ class ExerciseResult:
     points: int = 0
     max_points: int = 1
     flags: list[str] = field(default_factory=list)
+    override: dict | None = None
 
     def __getitem__(self, key: str):
         """``result["status"]`` and the like: the fields by their names in the JSON report."""
-        if key not in ("status", "message", "points", "max_points", "flags"):
+        if key not in (*_EXERCISE_KEYS, "override"):
             raise KeyError(key)
         return getattr(self, key)
 
     def to_dict(self) -> dict:
         """The exercise as JSON-ready data."""
-        return {"status": self.status, "message": self.message, "points": self.points,
-                "max_points": self.max_points, "flags": list(self.flags)}
+        out = {"status": self.status, "message": self.message, "points": self.points,
+               "max_points": self.max_points, "flags": list(self.flags)}
+        if self.override is not None:
+            out["override"] = dict(self.override)
+        return out
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "ExerciseResult":
+        """The inverse of :meth:`to_dict`."""
+        return cls(**{k: data[k] for k in _EXERCISE_KEYS}, override=data.get("override"))
 
 
 @dataclass
@@ -105,6 +122,17 @@ class NotebookResult:
     questions : dict
         Question id -> :class:`ExerciseResult`, for every checked question of its exercise
         notebook; in the JSON report beside ``exercises``, in the same shape.
+    name : str
+        The student's display name, where the download gives one.
+    late : bool
+        Marked late by the LMS.
+    attempt : int or None
+        The LMS attempt number, where the file name has one.
+    mtime : float
+        The file's modification time.
+    counted : bool
+        Whether this copy is the one that counts for its student and exercise notebook
+        (set by :meth:`Report.count`).
     """
 
     path: str
@@ -117,6 +145,11 @@ class NotebookResult:
     exercises: dict[str, ExerciseResult] = field(default_factory=dict)
     executed: str = field(default="", repr=False)
     questions: dict[str, ExerciseResult] = field(default_factory=dict)
+    name: str = ""
+    late: bool = False
+    attempt: int | None = None
+    mtime: float = 0.0
+    counted: bool = True
 
     def items(self) -> dict[str, ExerciseResult]:
         """Every graded item: the exercises, then the questions."""
@@ -137,9 +170,22 @@ class NotebookResult:
         return {"path": self.path, "student": self.student, "notebook": self.notebook,
                 "matched_by": self.matched_by, "status": self.status,
                 "seconds": round(self.seconds, 3), "note": self.note, "points": self.points,
-                "max_points": self.max_points,
+                "max_points": self.max_points, "name": self.name, "late": self.late,
+                "attempt": self.attempt, "mtime": self.mtime, "counted": self.counted,
                 "exercises": {name: e.to_dict() for name, e in self.exercises.items()},
                 "questions": {name: e.to_dict() for name, e in self.questions.items()}}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "NotebookResult":
+        """The inverse of :meth:`to_dict` (without the executed notebook)."""
+        return cls(data["path"], data["student"], data["notebook"], data["matched_by"],
+                   data["status"], data.get("seconds", 0.0), data.get("note", ""),
+                   {k: ExerciseResult.from_dict(v) for k, v in data["exercises"].items()},
+                   questions={k: ExerciseResult.from_dict(v)
+                              for k, v in data.get("questions", {}).items()},
+                   name=data.get("name", ""), late=bool(data.get("late", False)),
+                   attempt=data.get("attempt"), mtime=float(data.get("mtime", 0.0)),
+                   counted=bool(data.get("counted", True)))
 
 
 @dataclass
@@ -157,12 +203,22 @@ class Report:
         The submissions folder.
     notebooks : list of NotebookResult
         In path order.
+    copies : str
+        Which copy of a student's exercise notebook counts: ``"latest"`` or ``"best"``.
+    notes : list of str
+        Remarks on the run: zip entries refused, files no layout placed.
+    overrides : list of dict
+        The instructor's overrides (``student``, ``item``, ``points``, ``comment``, and
+        ``applied`` or the reason it was not).
     """
 
     seed: int
     sandbox: dict
     root: str
     notebooks: list[NotebookResult] = field(default_factory=list)
+    copies: str = "latest"
+    notes: list[str] = field(default_factory=list)
+    overrides: list[dict] = field(default_factory=list)
 
     def __iter__(self):
         """The notebooks' results, in path order."""
@@ -171,21 +227,52 @@ class Report:
     def __len__(self) -> int:
         return len(self.notebooks)
 
-    def best(self) -> dict[str, dict[str, ExerciseResult]]:
-        """Student -> item (exercise or question) -> its result in the student's best copy.
+    def count(self) -> None:
+        """Mark, of each student's copies of each exercise notebook, the one that counts.
 
-        Copies are not merged: of two copies of one exercise notebook, the one with more points
-        counts as a whole (the first one handed in, in path order, on a tie).
+        ``copies == "latest"``: the highest attempt number (a copy without one counts as 0),
+        then the latest modification time, then the last in path order. ``"best"``: the most
+        points, the first in path order on a tie. Copies are never merged item by item.
         """
+        if self.copies not in COPIES:
+            raise ValueError(f"--copies must be one of {', '.join(COPIES)}, not {self.copies!r}")
         chosen: dict[tuple[str, str], NotebookResult] = {}
-        for nb in self.notebooks:
+        for nb in sorted(self.notebooks, key=lambda n: n.path):
             key = (nb.student, nb.notebook)
-            if key not in chosen or nb.points > chosen[key].points:
+            old = chosen.get(key)
+            if old is None:
                 chosen[key] = nb
+            elif self.copies == "best":  # the grader's points, whatever an override says
+                chosen[key] = nb if _graded_points(nb) > _graded_points(old) else old
+            elif (nb.attempt or 0, nb.mtime) >= (old.attempt or 0, old.mtime):
+                chosen[key] = nb
+        for nb in self.notebooks:
+            nb.counted = chosen[(nb.student, nb.notebook)] is nb
+
+    def counted(self) -> dict[tuple[str, str], NotebookResult]:
+        """(student, exercise notebook) -> the copy that counts, in that order."""
+        self.count()
+        return dict(sorted(((nb.student, nb.notebook), nb) for nb in self.notebooks
+                           if nb.counted))
+
+    def best(self) -> dict[str, dict[str, ExerciseResult]]:
+        """Student -> item (exercise or question) -> its result in the copy that counts.
+
+        Which copy counts is :meth:`count`'s rule (the latest, or with ``copies="best"`` the one
+        with the most points).
+        """
         out: dict[str, dict[str, ExerciseResult]] = {}
-        for (student, _), nb in chosen.items():
+        for (student, _), nb in self.counted().items():
             out.setdefault(student, {}).update(nb.items())
         return dict(sorted(out.items()))
+
+    def names(self) -> dict[str, str]:
+        """Student -> display name (the first non-empty one of their submissions)."""
+        out: dict[str, str] = {}
+        for nb in sorted(self.notebooks, key=lambda n: n.path):
+            if nb.name or nb.student not in out:
+                out[nb.student] = out.get(nb.student) or nb.name
+        return out
 
     def students(self) -> dict[str, dict[str, int]]:
         """Student -> ``{"points", "max_points"}`` over the items of their notebooks."""
@@ -210,9 +297,29 @@ class Report:
 
     def to_dict(self) -> dict:
         """The whole report as JSON-ready data."""
-        return {"seed": self.seed, "sandbox": dict(self.sandbox),
+        students = self.students()  # first: it marks the copies that count
+        return {"seed": self.seed, "sandbox": dict(self.sandbox), "root": self.root,
+                "copies": self.copies, "notes": list(self.notes),
+                "overrides": [dict(o) for o in self.overrides],
                 "notebooks": [nb.to_dict() for nb in self.notebooks],
-                "students": self.students(), "flagged": self.flagged(), "summary": self.summary()}
+                "students": students, "flagged": self.flagged(), "summary": self.summary()}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "Report":
+        """A report read back from :meth:`to_dict`'s data (a ``--json`` report)."""
+        try:
+            return cls(int(data["seed"]), dict(data["sandbox"]), str(data.get("root", "")),
+                       [NotebookResult.from_dict(nb) for nb in data["notebooks"]],
+                       copies=data.get("copies", "latest"), notes=list(data.get("notes", [])),
+                       overrides=[dict(o) for o in data.get("overrides", [])])
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            raise ValueError(f"not a report written by --json ({type(exc).__name__}: {exc})") \
+                from None
+
+
+def _graded_points(nb: NotebookResult) -> float:
+    return sum(e.override["graded_points"] if e.override else e.points
+               for e in nb.items().values())
 
 
 def table(report: Report) -> str:
@@ -306,25 +413,11 @@ def _xml_text(text: str) -> str:
     return re.sub("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]", "\ufffd", text)
 
 
-def _cell(value) -> str:
-    """A CSV cell a spreadsheet will not run as a formula."""
-    text = str(value)
-    return "'" + text if text[:1] in ("=", "+", "-", "@", "\t", "\r") else text
-
-
 def write_csv(report: Report, path) -> None:
-    """Write the gradebook: ``student,<exercises...>,<questions...>,total``, one row per student.
+    """Write the CSV gradebook (:func:`pdlib.exercises.gradebooks.write_csv`)."""
+    from .gradebooks import write_csv as write
 
-    Each exercise column holds the student's points for it, blank where none of the student's
-    notebooks has that exercise; ``total`` is the sum. UTF-8, comma-separated, quoted as needed.
-    """
-    names, best = report.exercise_names(), report.best()
-    with open(path, "w", encoding="utf-8", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(["student", *names, "total"])
-        for student, exercises in best.items():
-            row = [exercises[n].points if n in exercises else "" for n in names]
-            writer.writerow([_cell(student), *row, sum(e.points for e in exercises.values())])
+    write(report, path)
 
 
 def _safe_name(text: str) -> str:
