@@ -146,15 +146,26 @@ def parse_assignment(text: str) -> tuple[str, str]:
     return notebook.strip(), title
 
 
-def _words(text: str) -> str:
-    return " ".join(re.findall(r"[a-z0-9]+", text.lower().replace("_", " ")))
+#: Words a course's assignment names add that say nothing of which one it is.
+_FILLER = {"hw", "homework", "exercise", "exercises", "assignment", "notebook", "lab", "ex"}
+
+
+def _words(text: str) -> set[str]:
+    """The words of a name: lower case, letters and numbers apart, no leading zeros, no filler.
+
+    >>> sorted(_words("HW5 Desired velocity")) == sorted(_words("05_desired_velocity_exercises"))
+    True
+    """
+    found = re.findall(r"[a-z]+|[0-9]+", text.lower())
+    return {w.lstrip("0") or "0" if w.isdigit() else w for w in found} - _FILLER
 
 
 def match_assignments(notebooks, roster: Roster | None, chosen: dict[str, str]) -> dict[str, str]:
     """Exercise notebook -> its Canvas column title.
 
     ``chosen`` (from ``--assignment``) wins; otherwise the roster's one assignment whose name
-    is found in the notebook's name or holds it (words compared, case and separators ignored);
+    has only words the notebook's name has (:func:`_words`: case, separators, leading zeros and
+    words such as "HW" ignored);
     without a roster, the notebook's own name.
 
     Raises
@@ -180,7 +191,7 @@ def match_assignments(notebooks, roster: Roster | None, chosen: dict[str, str]) 
             continue
         mine = _words(notebook)
         found = [a for a in roster.assignments
-                 if (w := _words(_ASSIGNMENT.match(a)["name"])) and (w in mine or mine in w)]
+                 if (w := _words(_ASSIGNMENT.match(a)["name"])) and w <= mine]
         if len(found) != 1:
             raise ValueError(f"{notebook}: {'no' if not found else 'several'} assignment columns "
                              f"of the roster match it{' (' + ', '.join(found) + ')' if found else ''};"

@@ -360,6 +360,28 @@ def table(report: Report) -> str:
         lines += ["", f"Flagged as copied ({len(flagged)}; 0 points until an instructor overrides them):"]
         lines += [f"  {_relative(f['path'], root)} [{f['student']}] {f['exercise']}: {f['reason']}"
                   for f in flagged]
+    several = {}
+    for nb in report.notebooks:
+        if nb.notebook:
+            several.setdefault((nb.student, nb.notebook), []).append(nb)
+    several = {k: v for k, v in several.items() if len(v) > 1}
+    if several:
+        rule = "the latest" if report.copies == "latest" else "the one with the most points"
+        lines += ["", f"Students with several copies of a notebook ({rule} counts):"]
+        for (student, notebook), copies in sorted(several.items()):
+            lines.append(f"  {student} {notebook}:")
+            lines += [f"    {'counts ' if nb.counted else 'ignored'} {_relative(nb.path, root)}"
+                      f" ({nb.points}/{nb.max_points}"
+                      + (f", attempt {nb.attempt}" if nb.attempt is not None else "")
+                      + (", late" if nb.late else "") + ")" for nb in copies]
+    if report.overrides:
+        lines += ["", f"Overrides ({len(report.overrides)}):"]
+        lines += [f"  {o['student']} {o['item']}: {o['points']} points"
+                  + (f" ({o['comment']})" if o.get("comment") else "")
+                  + ("" if o.get("applied", True) else f"; NOT applied: {o.get('reason', '')}")
+                  for o in report.overrides]
+    if report.notes:
+        lines += ["", "Notes on the submissions:"] + [f"  {n}" for n in report.notes]
     lines += ["", ", ".join(f"{v} {k}" for k, v in report.summary().items())
               + f" ({len(report.notebooks)} notebooks, {len(best)} students)",
               f"seed: {report.seed} (repeat this run with --seed {report.seed})",
