@@ -402,3 +402,12 @@ def test_each_layout_has_its_workflow_and_only_one_runs():
     assert env == {"DEPLOY_KEY": "${{ secrets.PUBLISH_DEPLOY_KEY }}"}
     assert "publish-setting owner_repo" in push and "HEAD:refs/heads/gh-pages" in push
     assert ":!site" in push and private["permissions"] == {"contents": "read"}
+
+
+def test_publish_writes_the_classroom_template(published):
+    template = published / "classroom"
+    assert sorted(p.name for p in (template / "exercises").glob("*.ipynb")) == \
+        sorted(p.name for p in (published / "notebooks" / "exercises").glob("*.ipynb"))
+    flow = (template / ".github" / "workflows" / "classroom.yml").read_text()
+    assert f"pdlib[grader] @ {wheel_url(SETTINGS, package_version(ROOT))}" in flow
+    assert _schema_check(template / ".github" / "workflows" / "classroom.yml").returncode == 0

@@ -165,7 +165,7 @@ def _publish(args) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(f"published the course into {out}: site/ from {args.site}, notebooks/, wheels/, "
-          f"requirements.txt, runtime.txt, postBuild")
+          f"requirements.txt, runtime.txt, postBuild, classroom/")
     return 0
 
 

@@ -19,8 +19,9 @@ install it, so a notebook and its wheel always match, whether or not the site ho
 
 :func:`publish` writes the published folder: ``site/`` (a copy of the built public site),
 ``notebooks/<folder>/`` (every notebook of the book, the exercises as student versions, each
-with the install cell of :func:`install_cell` first), ``wheels/`` (pdlib's wheel) and what Binder
-reads (``requirements.txt``, ``runtime.txt``, ``postBuild``).
+with the install cell of :func:`install_cell` first), ``wheels/`` (pdlib's wheel), what Binder
+reads (``requirements.txt``, ``runtime.txt``, ``postBuild``) and ``classroom/``, a GitHub
+Classroom template (:func:`pdlib.exercises.classroom.write_template`).
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ from pathlib import Path
 import nbformat
 import yaml
 
+from .classroom import write_template
 from .student import BEGIN, write_student_versions
 
 SETTINGS_FILE = "publish.yml"
@@ -296,6 +298,7 @@ def publish(root, destination, site) -> Path:
             (work / "notebooks" / folder).mkdir(parents=True, exist_ok=True)
             nbformat.write(nb, work / "notebooks" / folder / path.name)
     write_student_versions(root / "exercises", work / "notebooks" / "exercises", **student_options(root))
+    write_template(work / "notebooks" / "exercises", work / "classroom", url)
     wheel = build_wheel(root, work / "wheels")
     (work / "requirements.txt").write_text(
         "# The minimum versions pdlib needs (Binder installs them; postBuild then adds pdlib).\n"
