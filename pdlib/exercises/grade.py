@@ -77,6 +77,16 @@ UNREADABLE_ANSWERS = "the submission's answers could not be read"
 CHILD_ENTRY = ("import sys; sys.modules.setdefault('rfc3987_syntax', None); "
           "from pdlib.exercises.__main__ import main; sys.exit(main(sys.argv[1:]))")
 
+#: Run as root, in the run's folder: hands the folder to the user id ``argv[1]``, drops every
+#: privilege to it and runs the rest of ``argv`` (the grader without bubblewrap, on a machine
+#: where it is root, as on Gradescope: :mod:`pdlib.exercises.gradescope`).
+DROP_TO_USER = ("import os, sys; uid = int(sys.argv[1]); "
+                "[os.lchown(os.path.join(d, n), uid, uid) for d, ds, fs in os.walk('.') "
+                "for n in ds + fs]; os.chown('.', uid, uid); os.setgroups([]); "
+                "os.setresgid(uid, uid, uid); os.setresuid(uid, uid, uid); "
+                "os.execv(sys.argv[2], sys.argv[2:])")
+
+
 def _stems() -> set[str]:
     return {ex.notebook for ex in checks.CATALOGUE.values() if ex.notebook}
 
@@ -304,7 +314,8 @@ def _not_graded(path, root, status: str, reason: str, start: float) -> NotebookR
 
 
 def _run_in_sandbox(name: str, nb_bytes: bytes, cases: dict, *, timeout, limits, use_sandbox,
-                    mpl_cache) -> tuple[dict, str, "sandboxing.Outcome | None", str]:
+                    mpl_cache, run_as: int | None = None
+                    ) -> tuple[dict, str, "sandboxing.Outcome | None", str]:
     """Run one submission; its answers (or None), executed notebook text, outcome and problem."""
     case_timeout = engine.CASE_TIMEOUT
     budget = timeout + sum(len(c) * case_timeout + 10 for c in cases.values()) + STARTUP_SECONDS
@@ -314,6 +325,8 @@ def _run_in_sandbox(name: str, nb_bytes: bytes, cases: dict, *, timeout, limits,
         (workdir / "cases.json").write_text(json.dumps(cases, allow_nan=False))
         argv = [sys.executable, "-c", CHILD_ENTRY, "_execute", name, "--cases", "cases.json",
                 "--timeout", repr(float(timeout)), "--case-timeout", repr(float(case_timeout))]
+        if run_as is not None:
+            argv = [sys.executable, "-c", DROP_TO_USER, str(int(run_as)), *argv]
         try:
             outcome = sandboxing.run(argv, workdir, timeout=budget, limits=limits, sandbox=use_sandbox,
                                     mpl_cache=mpl_cache)
@@ -338,7 +351,8 @@ def _last_line(text: str) -> str:
 
 
 def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=None,
-                     use_sandbox: bool = True, mpl_cache=None) -> NotebookResult:
+                     use_sandbox: bool = True, mpl_cache=None,
+                     run_as: int | None = None) -> NotebookResult:
     """Grade one submission (see the module docstring).
 
     Parameters
@@ -353,6 +367,9 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
     use_sandbox : bool
     mpl_cache : path, optional
         From :func:`pdlib.exercises.sandbox.prepare_matplotlib_cache`.
+    run_as : int, optional
+        A user id to run the notebook as (the grader must be root); for a grader without
+        bubblewrap on a machine of its own (Gradescope's container).
 
     Returns
     -------
@@ -385,7 +402,8 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
     name = re.sub(r"[^\w.-]", "_", path.name).lstrip("-.") or "submission.ipynb"
     answers, executed, outcome, problem = _run_in_sandbox(
         name, raw, {n: [transfer.encode(c.args()) for c in cs] for n, cs in cases.items()},
-        timeout=timeout, limits=limits or sandboxing.Limits(), use_sandbox=use_sandbox, mpl_cache=mpl_cache)
+        timeout=timeout, limits=limits or sandboxing.Limits(), use_sandbox=use_sandbox, mpl_cache=mpl_cache,
+        run_as=run_as)
     stopped = outcome.stopped if outcome else ""
     if outcome is None:
         result.status, note = "error", problem
@@ -432,7 +450,7 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
           sandbox: bool = True, seed: int | None = None, memory: int | str = 2 * 1024**3,
           exclude=(), layout: str = "auto", names: str | None = None, copies: str = "latest",
           only=None, zip_limits: "intake.ZipLimits" = intake.ZipLimits(),
-          students_found=None) -> Report:
+          students_found=None, run_as: int | None = None) -> Report:
     """Grade every ``.ipynb`` of ``submissions`` (a folder, recursively, or a zip), in parallel.
 
     Parameters
@@ -468,6 +486,8 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
     students_found : callable, optional
         Called with the set of every student found, before anything is graded (and before
         ``only`` selects); an exception it raises stops the run.
+    run_as : int, optional
+        Run the notebooks as this user id (see :func:`grade_submission`).
 
     Returns
     -------
@@ -539,7 +559,7 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
             try:
                 return _placed(grade_submission(path, root, seed=seed, timeout=timeout,
                                                 limits=limits, use_sandbox=sandbox,
-                                                mpl_cache=mpl_cache), sub)
+                                                mpl_cache=mpl_cache, run_as=run_as), sub)
             except Exception as exc:  # one submission must never stop the run
                 return _placed(_not_graded(path, root, "error",
                                            f"{type(exc).__name__}: {str(exc)[:300]}", start), sub)
