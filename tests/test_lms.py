@@ -12,6 +12,7 @@ import io
 import json
 import os
 import re
+import shlex
 import stat
 import time
 import zipfile
@@ -119,7 +120,7 @@ def write_download(base: Path, layout: str, as_zip: bool) -> Path:
 
 
 def fake_grade_submission(path, root, *, seed, timeout=120.0, limits=None, use_sandbox=True,
-                          mpl_cache=None):
+                          mpl_cache=None, run_as=None):
     """Stands in for :func:`pdlib.exercises.grade.grade_submission`: reads the fixture's verdict."""
     start = time.perf_counter()
     try:
@@ -478,3 +479,28 @@ def test_the_command_writes_canvas_and_moodle_files(tmp_path, standin, capsys):
     assert (tmp_path / "c.csv").exists() and (tmp_path / f"m-{DESIRED}.csv").exists()
     assert main(["grade", str(download), "--no-sandbox", "--roster", str(roster)]) == 2
     assert "go with --canvas" in capsys.readouterr().err
+
+
+def _readme_commands():
+    readme = (ROOT / "README.md").read_text()
+    section = readme.split("### From your LMS to your gradebook")[1].split("\n### ")[0]
+    blocks = re.findall(r"```\n(.*?)```", section, flags=re.S)
+    return [shlex.split(b.replace("\\\n", " ")) for b in blocks]
+
+
+def test_the_readme_s_lms_commands_give_files_the_lms_imports(tmp_path, standin, monkeypatch):
+    canvas, moodle = _readme_commands()
+    assert canvas[:4] == ["python", "-m", "pdlib.exercises", "grade"] and moodle[:4] == canvas[:4]
+    monkeypatch.chdir(tmp_path)
+    write_download(tmp_path, "canvas", as_zip=True).rename(tmp_path / "submissions.zip")
+    _roster(tmp_path / "export.csv")
+    assert main(canvas[3:]) == 0
+    rows = list(csv.reader(io.StringIO((tmp_path / "import.csv").read_text(encoding="utf-8"))))
+    assert tuple(rows[0][:5]) == CANVAS_IDENTITY and len(rows) == 2 + 9  # 8 graded, 1 missing
+    assert len({r[1] for r in rows[2:]}) == 9
+    (tmp_path / "submissions.zip").unlink()
+    write_download(tmp_path, "moodle", as_zip=True).rename(tmp_path / "submissions.zip")
+    assert main(moodle[3:]) == 0
+    sheet = list(csv.reader(io.StringIO((tmp_path / f"worksheet-{DESIRED}.csv").read_text(
+        encoding="utf-8"))))
+    assert tuple(sheet[0]) == MOODLE_HEADER and len(sheet) == 1 + 8
