@@ -53,17 +53,19 @@ def test_one_grading_step_per_item_and_a_reporter_of_them_all(template):
     notebooks = sorted(p.stem for p in (template / "exercises").glob("*.ipynb"))
     assert notebooks == sorted(p.stem for p in (ROOT / "exercises").glob("*.ipynb"))
     items = [n for stem in notebooks for n in items_of(stem)]
-    graders = [s for s in steps if s.get("uses") == "classroom-resources/autograding-command-grader@v1"]
+    command_grader = "classroom-resources/autograding-command-grader@v1"
+    graders = [s for s in steps if s.get("uses") == command_grader]
     assert [s["with"]["test-name"] for s in graders] == items
     for step, name in zip(graders, items):
         assert step["id"] == step_id(name)
-        assert step["with"]["command"] == f"python -m pdlib.exercises item-passed report.json {name}"
+        command = f"python -m pdlib.exercises item-passed report.json {name}"
+        assert step["with"]["command"] == command
         assert step["with"]["max-score"] == _points(name)
     reporter = steps[-1]
     assert reporter["uses"] == "classroom-resources/autograding-grading-reporter@v1"
     assert reporter["with"]["runners"].split(",") == [s["id"] for s in graders]
-    assert reporter["env"] == {f"{s['id'].upper()}_RESULTS": f"${{{{ steps.{s['id']}.outputs.result }}}}"
-                               for s in graders}
+    assert reporter["env"] == {f"{s['id'].upper()}_RESULTS":
+                               "${{ steps." + s["id"] + ".outputs.result }}" for s in graders}
 
 
 def test_step_ids_are_unique_and_valid():

@@ -27,7 +27,8 @@ from pdlib.exercises.grade import _points, items_of
 
 ROOT = Path(__file__).resolve().parents[1]
 DESIRED = "05_desired_velocity_exercises"
-SCHEMA = json.loads((Path(__file__).parent / "schemas" / "gradescope-results.schema.json").read_text())
+SCHEMA = json.loads(
+    (Path(__file__).parent / "schemas" / "gradescope-results.schema.json").read_text())
 POINTS = sum(_points(n) for n in items_of(DESIRED))
 #: A user id no account and no process has here, for the unprivileged runs.
 UID = 61234
@@ -52,7 +53,8 @@ def test_the_bundle_holds_setup_run_autograder_and_the_wheel(bundle):
         assert zf.read("constraints.txt") == (ROOT / "constraints.txt").read_bytes()
     assert setup.startswith("#!/usr/bin/env bash") and run.startswith("#!/usr/bin/env bash")
     assert f'"pdlib[grader] @ file://$PWD/{wheel}"' in setup and "-c constraints.txt" in setup
-    assert "bubblewrap" in setup and f"useradd --system" in setup and gradescope.STUDENT_USER in setup
+    assert "bubblewrap" in setup and "useradd --system" in setup
+    assert gradescope.STUDENT_USER in setup
     assert f"gradescope-run {DESIRED}" in run and "AUTOGRADER_ROOT:-/autograder" in run
     assert subprocess.run(["bash", "-n", "-c", setup]).returncode == 0
 

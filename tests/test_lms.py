@@ -26,8 +26,14 @@ from pdlib.exercises import grade as grading
 from pdlib.exercises import intake
 from pdlib.exercises.__main__ import main
 from pdlib.exercises.grade import grade, identify, items_of
-from pdlib.exercises.gradebooks import (CANVAS_IDENTITY, MOODLE_HEADER, read_roster, write_canvas,
-                                        write_csv, write_moodle)
+from pdlib.exercises.gradebooks import (
+    CANVAS_IDENTITY,
+    MOODLE_HEADER,
+    read_roster,
+    write_canvas,
+    write_csv,
+    write_moodle,
+)
 from pdlib.exercises.overrides import apply_overrides, read_overrides
 from pdlib.exercises.report import ExerciseResult, NotebookResult, Report
 
@@ -54,20 +60,25 @@ def _notebook(stem, verdict, metadata=True):
 #: The class: (user id, Canvas name, full name, [(file name after the Canvas prefix, LATE,
 #: assignment's submission id, content, mtime)]).
 CLASS = [
-    ("101", "garciaana", "Ana García", [(f"{DESIRED}.ipynb", False, "5001", (DESIRED, "right"), OLD),
-                                        (f"{SPRING}.ipynb", False, "6001", (SPRING, "right"), OLD)]),
+    ("101", "garciaana", "Ana García", [
+        (f"{DESIRED}.ipynb", False, "5001", (DESIRED, "right"), OLD),
+        (f"{SPRING}.ipynb", False, "6001", (SPRING, "right"), OLD)]),
     ("102", "leebo", "Bo Lee", [(f"{DESIRED}.ipynb", False, "5002", (DESIRED, "wrong"), OLD)]),
-    ("103", "smithcarl", "Carl Smith", [(f"{DESIRED}.ipynb", True, "5003", (DESIRED, "right"), NEW)]),
+    ("103", "smithcarl", "Carl Smith", [
+        (f"{DESIRED}.ipynb", True, "5003", (DESIRED, "right"), NEW)]),
     # the resubmission (-1) counts although its file is older
-    ("104", "oconnordana", "Dana O'Connor", [(f"{DESIRED}.ipynb", False, "5099", (DESIRED, "blank"), NEW),
-                                             (f"{DESIRED}-1.ipynb", False, "5099", (DESIRED, "right"), OLD)]),
+    ("104", "oconnordana", "Dana O'Connor", [
+        (f"{DESIRED}.ipynb", False, "5099", (DESIRED, "blank"), NEW),
+        (f"{DESIRED}-1.ipynb", False, "5099", (DESIRED, "right"), OLD)]),
     ("105", "mullerjose", "José Müller", [("hw5.ipynb", False, "5005", (DESIRED, "right"), OLD)]),
-    ("106", "nguyenem", "Em Nguyen", [("Untitled.ipynb", False, "5006", None, OLD),
-                                      (f"{DESIRED}.ipynb", False, "5006", (DESIRED, "wrong"), OLD)]),
+    ("106", "nguyenem", "Em Nguyen", [
+        ("Untitled.ipynb", False, "5006", None, OLD),
+        (f"{DESIRED}.ipynb", False, "5006", (DESIRED, "wrong"), OLD)]),
     ("107", "patelfin", "Fin Patel", [(f"{DESIRED}.ipynb", False, "5007", "broken", OLD)]),
-    ("108", "rossigia", "Gia Rossi", [(f"{DESIRED}.ipynb", False, "5008", (DESIRED, "right"), OLD),
-                                      (f"{SPRING}.ipynb", True, "6008", (SPRING, "blank"), OLD),
-                                      (f"{SPRING}-2.ipynb", True, "6008", (SPRING, "right"), OLD)]),
+    ("108", "rossigia", "Gia Rossi", [
+        (f"{DESIRED}.ipynb", False, "5008", (DESIRED, "right"), OLD),
+        (f"{SPRING}.ipynb", True, "6008", (SPRING, "blank"), OLD),
+        (f"{SPRING}-2.ipynb", True, "6008", (SPRING, "right"), OLD)]),
 ]
 
 
@@ -197,7 +208,8 @@ def test_names_regex_covers_another_system(tmp_path, standin):
     (folder / "s-901--late--try3--work.ipynb").write_text(_notebook(DESIRED, "right"))
     (folder / "s-901--try1--work.ipynb").write_text(_notebook(DESIRED, "blank"))
     (folder / "readme.ipynb").write_text(_notebook(DESIRED, "right"))
-    report = _grade(folder, names=r"^s-(?P<student>\d+)--(?:(?P<late>late)--)?try(?P<attempt>\d+)--")
+    report = _grade(folder,
+                    names=r"^s-(?P<student>\d+)--(?:(?P<late>late)--)?try(?P<attempt>\d+)--")
     assert {nb.student for nb in report.notebooks} == {"901"}
     counted = report.counted()[("901", DESIRED)]
     assert counted.attempt == 3 and counted.late and counted.points == DESIRED_POINTS
@@ -247,7 +259,8 @@ def test_copies_best_keeps_the_old_rule(tmp_path, standin):
     newer = folder / f"rossigia_LATE_108_6008_{SPRING}-3.ipynb"
     newer.write_text(_notebook(SPRING, "blank"))
     assert _grade(folder).students()["108"]["points"] == DESIRED_POINTS
-    assert _grade(folder, copies="best").students()["108"]["points"] == DESIRED_POINTS + SPRING_POINTS
+    best_points = _grade(folder, copies="best").students()["108"]["points"]
+    assert best_points == DESIRED_POINTS + SPRING_POINTS
     assert latest.students() == best.students()
 
 
@@ -471,7 +484,8 @@ def test_the_command_writes_canvas_and_moodle_files(tmp_path, standin, capsys):
     download = write_download(tmp_path, "canvas", as_zip=True)
     roster = _roster(tmp_path / "export.csv")
     code = main(["grade", str(download), "--no-sandbox", "--canvas", str(tmp_path / "c.csv"),
-                 "--roster", str(roster), "--assignment", f'{DESIRED}="HW5 Desired velocity (7701)"',
+                 "--roster", str(roster),
+                 "--assignment", f'{DESIRED}="HW5 Desired velocity (7701)"',
                  "--moodle", str(tmp_path / "m.csv")])
     assert code == 0
     out = capsys.readouterr().out

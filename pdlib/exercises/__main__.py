@@ -260,8 +260,8 @@ def _grade(args) -> int:
             absent, unknown = write_canvas(report, args.canvas, roster, assignments,
                                            args.missing)
             if absent:
-                print(f"no submission (cells left {'at ' + args.missing if args.missing else 'empty'}"
-                      f"): {', '.join(absent)}")
+                left = f"at {args.missing}" if args.missing else "empty"
+                print(f"no submission (cells left {left}): {', '.join(absent)}")
             if unknown:
                 print(f"graded but not in the roster (left out of {args.canvas}): "
                       f"{', '.join(unknown)}")

@@ -110,7 +110,7 @@ def write_template(notebooks, destination, wheel_url: str) -> Path:
     wheel_url : str
         The published wheel of pdlib, which the workflow installs.
     """
-    from .grade import items_of, _points
+    from .grade import _points, items_of
 
     notebooks, destination = Path(notebooks), Path(destination)
     paths = sorted(notebooks.glob("*.ipynb"))

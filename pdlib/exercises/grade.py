@@ -402,8 +402,8 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
     name = re.sub(r"[^\w.-]", "_", path.name).lstrip("-.") or "submission.ipynb"
     answers, executed, outcome, problem = _run_in_sandbox(
         name, raw, {n: [transfer.encode(c.args()) for c in cs] for n, cs in cases.items()},
-        timeout=timeout, limits=limits or sandboxing.Limits(), use_sandbox=use_sandbox, mpl_cache=mpl_cache,
-        run_as=run_as)
+        timeout=timeout, limits=limits or sandboxing.Limits(), use_sandbox=use_sandbox,
+        mpl_cache=mpl_cache, run_as=run_as)
     stopped = outcome.stopped if outcome else ""
     if outcome is None:
         result.status, note = "error", problem

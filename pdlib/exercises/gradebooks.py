@@ -193,9 +193,10 @@ def match_assignments(notebooks, roster: Roster | None, chosen: dict[str, str]) 
         found = [a for a in roster.assignments
                  if (w := _words(_ASSIGNMENT.match(a)["name"])) and w <= mine]
         if len(found) != 1:
+            which = f" ({', '.join(found)})" if found else ""
             raise ValueError(f"{notebook}: {'no' if not found else 'several'} assignment columns "
-                             f"of the roster match it{' (' + ', '.join(found) + ')' if found else ''};"
-                             f' name its column with --assignment {notebook}="Name (id)"')
+                             f"of the roster match it{which}; name its column with "
+                             f'--assignment {notebook}="Name (id)"')
         out[notebook] = found[0]
     return out
 
