@@ -173,7 +173,7 @@ def test_grader_reports_each_kind_of_submission(graded):
     assert _statuses(by["looping"]) == {"steady_state": "error", "pd_force": "error"}
     assert "timed out" in by["looping"]["exercises"]["pd_force"]["message"]
     summary = data["summary"]
-    assert set(summary) == {"passed", "failed", "not attempted", "error", "flagged"}
+    assert set(summary) == {"passed", "failed", "not attempted", "error", "flagged", "overridden"}
     assert summary == {s: sum(e["status"] == s for n in data["notebooks"]
                               for e in [*n["exercises"].values(), *n["questions"].values()])
                        for s in summary}
@@ -197,11 +197,14 @@ def test_every_submission_appears_even_an_unreadable_one(graded):
 
 def test_the_report_has_the_documented_shape(graded):
     data = graded["data"]
-    assert set(data) == {"seed", "sandbox", "notebooks", "students", "flagged", "summary"}
+    assert set(data) == {"seed", "sandbox", "notebooks", "students", "flagged", "summary", "root",
+                         "copies", "notes", "overrides"}
+    assert data["copies"] == "latest" and data["notes"] == [] and data["overrides"] == []
     assert data["seed"] == SEED and data["sandbox"]["enabled"] is True
     for n in data["notebooks"]:
         assert set(n) == {"path", "student", "notebook", "matched_by", "status", "seconds", "note",
-                          "points", "max_points", "exercises", "questions"}
+                          "points", "max_points", "exercises", "questions", "name", "late",
+                          "attempt", "mtime", "counted"}
         items = [*n["exercises"].values(), *n["questions"].values()]
         assert n["points"] == sum(e["points"] for e in items)
         assert n["max_points"] == sum(e["max_points"] for e in items)
@@ -299,7 +302,7 @@ def test_the_csv_gradebook(graded):
     rows = list(csv.reader(io.StringIO(graded["csv"].read_text(encoding="utf-8"), newline="")))
     names = [n for n in checks.CATALOGUE if n in {"steady_state", "pd_force"} or checks.CATALOGUE[n].notebook == SPRING]
     names += [q for q in checks.QUESTIONS if checks.QUESTIONS[q].notebook in (DESIRED, SPRING)]
-    assert rows[0] == ["student", "name", *names, f"{DESIRED} total", f"{SPRING} total", "total",
+    assert rows[0] == ["student", "name", *names, f"{SPRING} total", f"{DESIRED} total", "total",
                        "late", "attempt"]
     by = {r[0]: dict(zip(rows[0], r)) for r in rows[1:]}
     assert len(by) == len(graded["data"]["students"])
@@ -528,7 +531,7 @@ def test_without_a_sandbox_grading_is_refused(tmp_path, monkeypatch, capsys):
 
 def test_grader_rejects_a_missing_folder(tmp_path, capsys):
     assert main(["grade", str(tmp_path / "nope")]) == 2
-    assert "must be a directory" in capsys.readouterr().err
+    assert "must be a folder or a .zip" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("args, words", [
@@ -623,13 +626,15 @@ def _report(rows):
     return Report(1, {"enabled": True, "detail": ""}, "subs", notebooks)
 
 
-def test_the_gradebook_counts_the_better_copy_not_a_merge():
+def test_copies_best_counts_the_better_copy_not_a_merge():
     report = _report([
         ("ann", DESIRED, {"steady_state": ("passed", 1), "pd_force": ("failed", 0)}),
         ("ann", DESIRED, {"steady_state": ("error", 0), "pd_force": ("passed", 1)}),
         ("ann", DESIRED, {"steady_state": ("failed", 0), "pd_force": ("failed", 0)}),
         ("=cmd|' /C calc'!A0", DESIRED, {"steady_state": ("flagged", 0), "pd_force": ("passed", 1)}),
     ])
+    assert report.students()["ann"]["points"] == 0  # the latest (here: the last) copy
+    report.copies = "best"
     assert report.students() == {"=cmd|' /C calc'!A0": {"points": 1, "max_points": 2},
                                  "ann": {"points": 1, "max_points": 2}}
     assert report.flagged() == [{"path": "subs/=cmd|' /C calc'!A0/3.ipynb", "student": "=cmd|' /C calc'!A0",
@@ -645,7 +650,8 @@ def test_the_csv_cannot_run_a_formula(tmp_path):
     report = _report([("=cmd|' /C calc'!A0", DESIRED, {"steady_state": ("passed", 1)})])
     write_csv(report, tmp_path / "g.csv")
     rows = list(csv.reader(io.StringIO((tmp_path / "g.csv").read_text(encoding="utf-8"), newline="")))
-    assert rows == [["student", "steady_state", "total"], ["'=cmd|' /C calc'!A0", "1", "1"]]
+    assert rows == [["student", "name", "steady_state", f"{DESIRED} total", "total", "late", "attempt"],
+                    ["'=cmd|' /C calc'!A0", "", "1", "1", "1", "", ""]]
 
 
 def test_the_kernel_side_keeps_only_the_last_marked_line():
@@ -725,7 +731,8 @@ def test_a_blank_answer_is_not_attempted_and_a_missing_one_an_error(asked):
 
 def test_questions_are_columns_of_the_gradebook_and_test_cases_of_junit(asked):
     rows = list(csv.reader(io.StringIO((asked["folder"] / "grades.csv").read_text(encoding="utf-8"), newline="")))
-    assert rows[0] == ["student", "steady_state", "pd_force", *DESIRED_QUESTIONS, "total"]
+    assert rows[0] == ["student", "name", "steady_state", "pd_force", *DESIRED_QUESTIONS,
+                       f"{DESIRED} total", "total", "late", "attempt"]
     by = {r[0]: dict(zip(rows[0], r)) for r in rows[1:]}
     assert by["right"]["total"] == str(DESIRED_POINTS) and by["missing"]["target_for_rest"] == "0"
     suite = next(s for s in ET.parse(asked["folder"] / "report.xml").getroot() if "blank" in s.get("name"))

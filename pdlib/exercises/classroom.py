@@ -61,8 +61,8 @@ def workflow(items, wheel_url: str, python: str = "3.11") -> dict:
         {"name": "Check out the notebooks", "uses": "actions/checkout@v4"},
         {"uses": "actions/setup-python@v5", "with": {"python-version": python}},
         {"name": "Install the grader",
-         "run": "sudo apt-get install -y bubblewrap || echo 'no bubblewrap: grading without a "
-                "sandbox'\n"
+         "run": "(sudo apt-get update -q && sudo apt-get install -y -q bubblewrap) "
+                "|| echo 'no bubblewrap: grading without a sandbox'\n"
                 f'python -m pip install "pdlib[grader] @ {wheel_url}"\n'},
         {"name": "Grade the notebooks",
          "run": f"if {_SANDBOX_TEST}; then\n"
