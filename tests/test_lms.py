@@ -4,7 +4,8 @@ A class of eight students is written as Canvas and Moodle would hand it over (la
 resubmission, two assignments, a renamed file, a stray ``Untitled.ipynb`` and a broken file),
 as folders and as zips. What runs in a kernel is replaced by a stand-in that reads the verdict
 the fixture wrote into each notebook, so these tests check the intake, the grouping by student
-and copy, and the gradebooks, fast; the grading itself is tested in test_grader.py.
+and copy, and the gradebooks, fast; the grading itself is tested in test_grader.py, and one real run of a
+Canvas zip (at the end) shows the intake feeding the real grader.
 """
 
 import csv
@@ -20,10 +21,11 @@ from pathlib import Path
 
 import nbformat
 import pytest
+from conftest import require_sandbox
 
 from pdlib import checks
 from pdlib.exercises import grade as grading
-from pdlib.exercises import intake
+from pdlib.exercises import intake, student_notebook
 from pdlib.exercises.__main__ import main
 from pdlib.exercises.grade import grade, identify, items_of
 from pdlib.exercises.gradebooks import (
@@ -518,3 +520,21 @@ def test_the_readme_s_lms_commands_give_files_the_lms_imports(tmp_path, standin,
     sheet = list(csv.reader(io.StringIO((tmp_path / f"worksheet-{DESIRED}.csv").read_text(
         encoding="utf-8"))))
     assert tuple(sheet[0]) == MOODLE_HEADER and len(sheet) == 1 + 8
+
+
+def test_a_canvas_zip_is_graded_for_real_and_the_resubmission_counts(tmp_path):
+    """One real run (in the sandbox) of a Canvas zip: the intake feeds the real grader."""
+    require_sandbox()
+    source = nbformat.read(ROOT / "exercises" / f"{DESIRED}.ipynb", as_version=4)
+    path = tmp_path / "canvas.zip"
+    with zipfile.ZipFile(path, "w") as zf:
+        _entry(zf, f"oconnordana_104_5099_{DESIRED}.ipynb",
+               nbformat.writes(student_notebook(source, DESIRED)))
+        _entry(zf, f"oconnordana_104_5099_{DESIRED}-1.ipynb", nbformat.writes(source))
+        _entry(zf, "../../outside.ipynb", nbformat.writes(source))
+    report = grade(path, progress=False, sandbox=True, seed=3, jobs=2, timeout=60)
+    assert report.students() == {"104": {"points": DESIRED_POINTS, "max_points": DESIRED_POINTS}}
+    counted = report.counted()[("104", DESIRED)]
+    assert counted.attempt == 1 and counted.path == f"{path}/oconnordana_104_5099_{DESIRED}-1.ipynb"
+    assert [nb.status for nb in report.notebooks] == ["completed", "completed"]
+    assert any("outside.ipynb: refused" in n for n in report.notes)
