@@ -337,7 +337,10 @@ def table(report: Report) -> str:
         the sandbox.
     """
     names, best, students = report.exercise_names(), report.best(), report.students()
-    width = max([len("student")] + [len(s) for s in best])
+    display, late = report.names(), {s for (s, _), nb in report.counted().items() if nb.late}
+    labels = {s: s + (f" {display[s]}" if display.get(s) else "") + (" (late)" if s in late else "")
+              for s in best}
+    width = max([len("student")] + [len(s) for s in labels.values()])
     cols = [max(len(n), 5) for n in names]
     head = f"{'student':<{width}}  {'points':>9}" + "".join(f"  {n:<{c}}" for n, c in zip(names, cols))
     lines = [head, "-" * len(head)]
@@ -348,7 +351,7 @@ def table(report: Report) -> str:
             ex = exercises.get(name)
             text = f"{SYMBOLS.get(ex.status, '?')} {ex.points}" if ex else ""
             cells += f"  {text:<{c}}"
-        lines.append(f"{student:<{width}}  {str(total['points']) + '/' + str(total['max_points']):>9}{cells}")
+        lines.append(f"{labels[student]:<{width}}  {str(total['points']) + '/' + str(total['max_points']):>9}{cells}")
     root = Path(report.root)
     trouble = [nb for nb in report.notebooks if nb.status != "completed"]
     if trouble:
