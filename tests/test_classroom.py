@@ -11,7 +11,7 @@ import yaml
 from pdlib.exercises import write_student_versions
 from pdlib.exercises.__main__ import main
 from pdlib.exercises.classroom import item_passed, step_id, workflow, write_template
-from pdlib.exercises.grade import _points, items_of
+from pdlib.exercises.grade import item_points, items_of
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -60,7 +60,7 @@ def test_one_grading_step_per_item_and_a_reporter_of_them_all(template):
         assert step["id"] == step_id(name)
         command = f"python -m pdlib.exercises item-passed report.json {name}"
         assert step["with"]["command"] == command
-        assert step["with"]["max-score"] == _points(name)
+        assert step["with"]["max-score"] == item_points(name)
     reporter = steps[-1]
     assert reporter["uses"] == "classroom-resources/autograding-grading-reporter@v1"
     assert reporter["with"]["runners"].split(",") == [s["id"] for s in graders]

@@ -29,8 +29,9 @@ from pdlib.exercises import sandbox, student_notebook, write_student_versions
 from pdlib.exercises.__main__ import main
 from pdlib.exercises.grade import grade, identify, parse_memory, questions_of
 from pdlib.exercises.kernel import MarkedLine
-from pdlib.exercises.report import (ExerciseResult, NotebookResult, Report, table, write_csv,
-                                    write_feedback, write_json, write_junit)
+from pdlib.exercises.gradebooks import write_csv
+from pdlib.exercises.report import (ExerciseResult, NotebookResult, Report, table, write_feedback,
+                                    write_json, write_junit)
 from pdlib.exercises.sandbox import Outcome
 
 ROOT = Path(__file__).resolve().parents[1]

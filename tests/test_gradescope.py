@@ -23,13 +23,13 @@ from conftest import require_sandbox
 
 from pdlib.exercises import gradescope, student_notebook
 from pdlib.exercises.__main__ import main
-from pdlib.exercises.grade import _points, items_of
+from pdlib.exercises.grade import item_points, items_of
 
 ROOT = Path(__file__).resolve().parents[1]
 DESIRED = "05_desired_velocity_exercises"
 SCHEMA = json.loads(
     (Path(__file__).parent / "schemas" / "gradescope-results.schema.json").read_text())
-POINTS = sum(_points(n) for n in items_of(DESIRED))
+POINTS = sum(item_points(n) for n in items_of(DESIRED))
 #: A user id no account and no process has here, for the unprivileged runs.
 UID = 61234
 

@@ -4,8 +4,8 @@ A class of eight students is written as Canvas and Moodle would hand it over (la
 resubmission, two assignments, a renamed file, a stray ``Untitled.ipynb`` and a broken file),
 as folders and as zips. What runs in a kernel is replaced by a stand-in that reads the verdict
 the fixture wrote into each notebook, so these tests check the intake, the grouping by student
-and copy, and the gradebooks, fast; the grading itself is tested in test_grader.py, and one real run of a
-Canvas zip (at the end) shows the intake feeding the real grader.
+and copy, and the gradebooks, fast; the grading itself is tested in test_grader.py, and one real
+run of a Canvas zip (at the end) shows the intake feeding the real grader.
 """
 
 import csv
@@ -42,8 +42,8 @@ from pdlib.exercises.report import ExerciseResult, NotebookResult, Report
 ROOT = Path(__file__).resolve().parents[1]
 DESIRED = "05_desired_velocity_exercises"
 SPRING = "01_spring_mass_exercises"
-DESIRED_POINTS = sum(grading._points(n) for n in items_of(DESIRED))
-SPRING_POINTS = sum(grading._points(n) for n in items_of(SPRING))
+DESIRED_POINTS = sum(grading.item_points(n) for n in items_of(DESIRED))
+SPRING_POINTS = sum(grading.item_points(n) for n in items_of(SPRING))
 OLD, NEW = 1_700_000_000, 1_700_090_000  # two modification times, a day apart
 
 
@@ -148,7 +148,7 @@ def fake_grade_submission(path, root, *, seed, timeout=120.0, limits=None, use_s
     verdict = nb.metadata.get("test_verdict", "blank")
     status = {"right": "passed", "wrong": "failed", "blank": "not attempted"}[verdict]
     for name in items_of(notebook):
-        points = grading._points(name)
+        points = grading.item_points(name)
         target = result.exercises if name in checks.CATALOGUE else result.questions
         target[name] = ExerciseResult(status, f"{status} ({seed})",
                                       points if status == "passed" else 0, points)

@@ -22,6 +22,8 @@ from pathlib import Path
 
 import yaml
 
+from .grade import item_points, items_of
+
 __all__ = ["item_passed", "step_id", "workflow", "write_template"]
 
 #: Where the template keeps the notebooks, and the report the workflow writes.
@@ -110,8 +112,6 @@ def write_template(notebooks, destination, wheel_url: str) -> Path:
     wheel_url : str
         The published wheel of pdlib, which the workflow installs.
     """
-    from .grade import _points, items_of
-
     notebooks, destination = Path(notebooks), Path(destination)
     paths = sorted(notebooks.glob("*.ipynb"))
     if not paths:
@@ -121,7 +121,7 @@ def write_template(notebooks, destination, wheel_url: str) -> Path:
     items = []
     for path in paths:
         shutil.copy2(path, destination / NOTEBOOKS / path.name)
-        items += [(name, _points(name)) for name in items_of(path.stem)]
+        items += [(name, item_points(name)) for name in items_of(path.stem)]
     flow = destination / ".github" / "workflows" / "classroom.yml"
     flow.parent.mkdir(parents=True)
     flow.write_text("# Written by `make publish`: grades every push with pdlib. The scores are "

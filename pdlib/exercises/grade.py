@@ -38,7 +38,9 @@ import nbformat
 from .. import checks
 from ..checks import engine, questions, running, transfer
 from . import copying, intake
+from .gradebooks import write_csv
 from . import sandbox as sandboxing
+from .intake import exercise_notebooks, identify
 from .kernel import execute
 from .report import (
     SYMBOLS,
@@ -47,14 +49,14 @@ from .report import (
     Report,
     check_output_paths,
     table,
-    write_csv,
     write_feedback,
     write_json,
     write_junit,
 )
 
 __all__ = ["SYMBOLS", "ExerciseResult", "NotebookResult", "Report", "check_output_paths", "execute",
-           "exercises_of", "grade", "grade_submission", "identify", "items_of", "parse_memory",
+           "exercises_of", "grade", "grade_submission", "identify", "item_points", "items_of",
+           "parse_memory",
            "questions_of", "sandbox_limits", "table", "write_csv", "write_feedback", "write_json",
            "write_junit"]
 
@@ -65,8 +67,6 @@ ANSWERS_LIMIT = 20 * 1024**2
 #: Seconds allowed, beyond the notebook's and its answers', for the run to start and end.
 STARTUP_SECONDS = 60.0
 
-#: Separators around the exercise notebook's stem in a submission's file name.
-SEPARATORS = "_-. "
 #: What reads the answers of a run that left none readable.
 UNREADABLE_ANSWERS = "the submission's answers could not be read"
 
@@ -87,10 +87,6 @@ DROP_TO_USER = ("import os, sys; uid = int(sys.argv[1]); "
                 "os.execv(sys.argv[2], sys.argv[2:])")
 
 
-def _stems() -> set[str]:
-    return {ex.notebook for ex in checks.CATALOGUE.values() if ex.notebook}
-
-
 def exercises_of(notebook: str) -> list[str]:
     """The exercises of an exercise notebook (by its stem), in the catalogue's order."""
     return [name for name, ex in checks.CATALOGUE.items() if notebook and ex.notebook == notebook]
@@ -104,59 +100,6 @@ def questions_of(notebook: str) -> list[str]:
 def items_of(notebook: str) -> list[str]:
     """Everything graded in an exercise notebook: its exercises, then its questions."""
     return exercises_of(notebook) + questions_of(notebook)
-
-
-def identify(path, root, nb=None) -> tuple[str, str, str]:
-    """The exercise notebook, how it was found, and the student of a submission.
-
-    Parameters
-    ----------
-    path : path
-        The submission.
-    root : path
-        The submissions folder.
-    nb : nbformat.NotebookNode, optional
-        The submission, read; its ``metadata.pdlib.exercise_notebook`` names its exercise
-        notebook, and only without it is the file name searched for a notebook's stem.
-
-    Returns
-    -------
-    notebook : str
-        The exercise notebook's stem, ``""`` if none is recognised.
-    matched_by : str
-        ``"metadata"``, ``"file name"`` or ``""``.
-    student : str
-        The first folder under ``root``; for a file directly in ``root``, its name with the
-        exercise notebook's stem and the separators around it removed (the whole file stem
-        when that leaves nothing or no stem is recognised).
-
-    Examples
-    --------
-    >>> identify("subs/alice_05_desired_velocity_exercises.ipynb", "subs")
-    ('05_desired_velocity_exercises', 'file name', 'alice')
-    >>> identify("subs/bob/hw5.ipynb", "subs")
-    ('', '', 'bob')
-    """
-    path, root, stems = Path(path), Path(root), _stems()
-    notebook, matched_by = "", ""
-    meta = (nb or {}).get("metadata", {}) if isinstance(nb, dict) else {}
-    pdlib_meta = meta.get("pdlib") if isinstance(meta, dict) else None
-    claimed = pdlib_meta.get("exercise_notebook") if isinstance(pdlib_meta, dict) else None
-    if isinstance(claimed, str) and claimed in stems:
-        notebook, matched_by = claimed, "metadata"
-    else:
-        found = sorted((s for s in stems if s in path.stem), key=len, reverse=True)
-        if found:
-            notebook, matched_by = found[0], "file name"
-    parts = path.relative_to(root).parts
-    if len(parts) > 1:
-        return notebook, matched_by, parts[0]
-    student = path.stem
-    named = next((s for s in sorted(stems, key=len, reverse=True) if s in path.stem), "")
-    if named:
-        before, _, after = path.stem.partition(named)
-        student = "_".join(p for p in (before.strip(SEPARATORS), after.strip(SEPARATORS)) if p) or path.stem
-    return notebook, matched_by, student
 
 
 def parse_memory(text) -> int:
@@ -294,7 +237,7 @@ def _scored(name: str, status: str, message: str, points: int, reasons: list[str
     return ExerciseResult(status, message, points if status == "passed" else 0, points, reasons)
 
 
-def _points(name: str) -> int:
+def item_points(name: str) -> int:
     """The points of an item: an exercise of the catalogue or a question."""
     item = checks.CATALOGUE.get(name) or questions.QUESTIONS[name]
     return item.points
@@ -304,7 +247,7 @@ def _not_graded(path, root, status: str, reason: str, start: float) -> NotebookR
     """A submission none of whose items could be graded: each an error, with ``reason``."""
     notebook, matched_by, student = identify(path, root)
     why = {"unreadable": "the notebook could not be read"}.get(status, "the grader failed on it")
-    graded = {n: ExerciseResult("error", f"{why}: {reason}", 0, _points(n))
+    graded = {n: ExerciseResult("error", f"{why}: {reason}", 0, item_points(n))
               for n in items_of(notebook)}
     names = exercises_of(notebook)
     return NotebookResult(str(path), student, notebook, matched_by, status,
@@ -328,8 +271,11 @@ def _run_in_sandbox(name: str, nb_bytes: bytes, cases: dict, *, timeout, limits,
         if run_as is not None:
             argv = [sys.executable, "-c", DROP_TO_USER, str(int(run_as)), *argv]
         try:
+            # PYTHONPATH: the run imports the grader's own pdlib, also where the environment's
+            # editable install points at another checkout
             outcome = sandboxing.run(argv, workdir, timeout=budget, limits=limits, sandbox=use_sandbox,
-                                    mpl_cache=mpl_cache)
+                                    mpl_cache=mpl_cache,
+                                    env={"PYTHONPATH": str(sandboxing.PACKAGE.parent)})
         except (sandboxing.SandboxUnavailable, OSError) as exc:
             return None, "", None, f"the submission could not be run: {exc}"
         problem = ""
@@ -396,7 +342,7 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
         return result
     cases = {n: checks.CATALOGUE[n].cases(seed) for n in names}
     try:
-        flags = copying.find_copying(sorted(source.items()), copying.forbidden_names(names), sorted(_stems()))
+        flags = copying.find_copying(sorted(source.items()), copying.forbidden_names(names), sorted(exercise_notebooks()))
     except Exception as exc:  # never lose a grade to the copying check
         flags, result.note = [], f"the copying check failed: {type(exc).__name__}: {exc}"
     name = re.sub(r"[^\w.-]", "_", path.name).lstrip("-.") or "submission.ipynb"

@@ -32,6 +32,11 @@ import time
 import zipfile
 from pathlib import Path
 
+from . import sandbox as sandboxing
+from .grade import grade, item_points, items_of
+from .intake import exercise_notebooks
+from .publish import build_wheel, package_version, wheel_name
+
 __all__ = ["STUDENT_USER", "kill_user", "processes_of", "results", "run", "write_bundle"]
 
 #: The unprivileged user ``setup.sh`` creates; ``PDLIB_GRADESCOPE_USER`` names another (a
@@ -84,10 +89,7 @@ def write_bundle(notebook: str, output, *, root=".", wheel=None) -> Path:
     ValueError
         For a notebook that is not an exercise notebook of the course, or a missing wheel.
     """
-    from .grade import _stems
-    from .publish import build_wheel, package_version, wheel_name
-
-    stems = sorted(_stems())
+    stems = sorted(exercise_notebooks())
     if notebook not in stems:
         raise ValueError(f"{notebook!r} is not an exercise notebook; they are {', '.join(stems)}")
     root, output = Path(root), Path(output)
@@ -156,8 +158,6 @@ def kill_user(uid: int) -> int:
 
 def results(report, notebook: str, isolation: str, seconds: float) -> dict:
     """Gradescope's ``results.json`` for ``notebook`` from a grading report."""
-    from .grade import _points, items_of
-
     counted = [nb for (_, stem), nb in report.counted().items() if stem == notebook]
     tests, lines = [], []
     if counted:
@@ -177,7 +177,7 @@ def results(report, notebook: str, isolation: str, seconds: float) -> dict:
         lines.append(f"No copy of {notebook}.ipynb was found in the submission"
                      + (f" (found: {', '.join(others)})" if others else " (no .ipynb file)")
                      + ". Upload the exercise notebook itself.")
-        tests = [{"name": name, "score": 0, "max_score": _points(name), "status": "failed",
+        tests = [{"name": name, "score": 0, "max_score": item_points(name), "status": "failed",
                   "output": f"no submission of {notebook}", "visibility": "visible"}
                  for name in items_of(notebook)]
     lines.append(f"Graded with {isolation}.")
@@ -210,9 +210,6 @@ def run(notebook: str, root=None, *, timeout: float = 300.0, force_user: bool = 
         Run as the unprivileged user even where bubblewrap works (``PDLIB_GRADESCOPE_NO_BWRAP=1``
         sets it too).
     """
-    from . import sandbox as sandboxing
-    from .grade import grade
-
     start = time.monotonic()
     root = Path(root or os.environ.get("AUTOGRADER_ROOT") or "/autograder")
     out = root / "results"

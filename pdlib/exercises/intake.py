@@ -19,7 +19,7 @@ Layouts (:data:`LAYOUTS`; ``auto`` picks one by :func:`detect_layout`):
     One folder per student, named after the student, or files named
     ``student_<exercise notebook>.ipynb`` directly in the download (the student is the name
     without the exercise notebook's stem); both may be mixed, as
-    :func:`pdlib.exercises.grade.identify` reads them.
+    :func:`identify` reads them.
 
 ``names`` (a regular expression with the named group ``student`` and optionally ``name``,
 ``late`` and ``attempt``) replaces the layout for any other system; it is searched in each
@@ -37,8 +37,11 @@ import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
-__all__ = ["LAYOUTS", "ZipLimits", "Submission", "Intake", "collect", "detect_layout",
-           "extract_zip", "parse_canvas", "parse_moodle_folder", "compile_names"]
+from .. import checks
+
+__all__ = ["LAYOUTS", "SEPARATORS", "Intake", "Submission", "ZipLimits", "collect",
+           "compile_names", "detect_layout", "exercise_notebooks", "extract_zip", "identify",
+           "parse_canvas", "parse_moodle_folder"]
 
 LAYOUTS = ("auto", "canvas", "moodle", "folders", "flat")
 
@@ -47,6 +50,68 @@ CANVAS = re.compile(r"^(?P<name>[^_/]+?)(?P<late>_LATE)?_(?P<student>\d+)_(?P<su
                     r"(?P<original>.+?)(?:-(?P<attempt>\d+))?(?P<ext>\.[A-Za-z0-9]+)$")
 #: Moodle's per-student folder name.
 MOODLE = re.compile(r"^(?P<name>.+)_(?P<student>\d+)_assignsubmission_[a-z]+_?$")
+
+
+#: Separators around the exercise notebook's stem in a submission's file name.
+SEPARATORS = "_-. "
+
+def exercise_notebooks() -> set[str]:
+    """The stems of the course's exercise notebooks (from the catalogue)."""
+    return {ex.notebook for ex in checks.CATALOGUE.values() if ex.notebook}
+
+
+def identify(path, root, nb=None) -> tuple[str, str, str]:
+    """The exercise notebook, how it was found, and the student of a submission.
+
+    Parameters
+    ----------
+    path : path
+        The submission.
+    root : path
+        The submissions folder.
+    nb : nbformat.NotebookNode, optional
+        The submission, read; its ``metadata.pdlib.exercise_notebook`` names its exercise
+        notebook, and only without it is the file name searched for a notebook's stem.
+
+    Returns
+    -------
+    notebook : str
+        The exercise notebook's stem, ``""`` if none is recognised.
+    matched_by : str
+        ``"metadata"``, ``"file name"`` or ``""``.
+    student : str
+        The first folder under ``root``; for a file directly in ``root``, its name with the
+        exercise notebook's stem and the separators around it removed (the whole file stem
+        when that leaves nothing or no stem is recognised).
+
+    Examples
+    --------
+    >>> identify("subs/alice_05_desired_velocity_exercises.ipynb", "subs")
+    ('05_desired_velocity_exercises', 'file name', 'alice')
+    >>> identify("subs/bob/hw5.ipynb", "subs")
+    ('', '', 'bob')
+    """
+    path, root, stems = Path(path), Path(root), exercise_notebooks()
+    notebook, matched_by = "", ""
+    meta = (nb or {}).get("metadata", {}) if isinstance(nb, dict) else {}
+    pdlib_meta = meta.get("pdlib") if isinstance(meta, dict) else None
+    claimed = pdlib_meta.get("exercise_notebook") if isinstance(pdlib_meta, dict) else None
+    if isinstance(claimed, str) and claimed in stems:
+        notebook, matched_by = claimed, "metadata"
+    else:
+        found = sorted((s for s in stems if s in path.stem), key=len, reverse=True)
+        if found:
+            notebook, matched_by = found[0], "file name"
+    parts = path.relative_to(root).parts
+    if len(parts) > 1:
+        return notebook, matched_by, parts[0]
+    student = path.stem
+    named = next((s for s in sorted(stems, key=len, reverse=True) if s in path.stem), "")
+    if named:
+        before, _, after = path.stem.partition(named)
+        kept = (before.strip(SEPARATORS), after.strip(SEPARATORS))
+        student = "_".join(p for p in kept if p) or path.stem
+    return notebook, matched_by, student
 
 
 @dataclass(frozen=True)
@@ -279,8 +344,6 @@ def _unwrap(root: Path) -> Path:
 
 
 def _flat_student(path: Path, root: Path) -> str:
-    from .grade import identify  # the file-name rule lives with the grader
-
     return identify(path, root)[2]
 
 

@@ -10,7 +10,8 @@ The writers here take that report:
   notebooks that did not run to the end, the seed and how the sandbox held;
 - :func:`write_json`: everything, for programs;
 - :func:`write_junit`: one test suite per notebook, one test case per exercise;
-- :func:`write_csv`: the gradebook, one row per student, for a spreadsheet or an LMS import;
+- :func:`pdlib.exercises.gradebooks.write_csv`: the gradebook, one row per student, and the
+  gradebooks of Canvas and Moodle;
 - :func:`write_feedback`: per submission, the executed notebook and an HTML page to hand back.
 
 When a student hands in several copies of one exercise notebook, the latest counts (the LMS
@@ -101,7 +102,7 @@ class NotebookResult:
     path : str
         The submission's path, as found under the submissions folder.
     student : str
-        The student it belongs to (see :func:`pdlib.exercises.grade.identify`).
+        The student it belongs to (see :func:`pdlib.exercises.intake.identify`).
     notebook : str
         Stem of the exercise notebook it was made from (``""`` when none is recognised).
     matched_by : str
@@ -436,13 +437,6 @@ def write_junit(report: Report, path) -> None:
 def _xml_text(text: str) -> str:
     """``text`` without the characters XML 1.0 cannot hold."""
     return re.sub("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]", "\ufffd", text)
-
-
-def write_csv(report: Report, path) -> None:
-    """Write the CSV gradebook (:func:`pdlib.exercises.gradebooks.write_csv`)."""
-    from .gradebooks import write_csv as write
-
-    write(report, path)
 
 
 def _safe_name(text: str) -> str:

@@ -382,10 +382,7 @@ def prepare_matplotlib_cache(folder) -> Path:
 def _environment(workdir: Path, extra: dict | None) -> dict[str, str]:
     """The whole environment of a run: a clean minimal one, then ``extra``."""
     path = [str(Path(sys.prefix) / "bin"), "/usr/local/bin", "/usr/bin", "/bin"]
-    # PYTHONPATH: the run imports the grader's own pdlib, also where the environment's
-    # editable install points at another checkout
     return {"PATH": os.pathsep.join(path), "HOME": str(workdir), "LANG": "C.UTF-8",
-            "PYTHONPATH": str(PACKAGE.parent),
             "TMPDIR": "/tmp", "PYTHONDONTWRITEBYTECODE": "1", "JUPYTER_PLATFORM_DIRS": "1",
             "JUPYTER_RUNTIME_DIR": str(workdir / ".jupyter" / "runtime"),
             "IPYTHONDIR": str(workdir / ".ipython"), "MPLCONFIGDIR": str(workdir / ".matplotlib"),
