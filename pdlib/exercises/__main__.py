@@ -171,8 +171,8 @@ def _publish(args) -> int:
 
 def _grade(args) -> int:
     """``grade``: check the arguments and every output path, grade, print and write the reports."""
-    from .gradebooks import parse_assignment, write_canvas, write_csv, write_moodle
     from .grade import grade, parse_memory
+    from .gradebooks import parse_assignment, write_canvas, write_csv, write_moodle
     from .overrides import apply_overrides, check_overrides, merge_overrides, read_overrides
     from .report import Report, check_output_paths, table, write_feedback, write_json, write_junit
     from .sandbox import SandboxUnavailable

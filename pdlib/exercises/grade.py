@@ -38,8 +38,8 @@ import nbformat
 from .. import checks
 from ..checks import engine, questions, running, transfer
 from . import copying, intake
-from .gradebooks import write_csv
 from . import sandbox as sandboxing
+from .gradebooks import write_csv
 from .intake import exercise_notebooks, identify
 from .kernel import execute
 from .report import (
