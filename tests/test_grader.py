@@ -29,8 +29,9 @@ from pdlib.exercises import sandbox, student_notebook, write_student_versions
 from pdlib.exercises.__main__ import main
 from pdlib.exercises.grade import grade, identify, parse_memory, questions_of
 from pdlib.exercises.kernel import MarkedLine
-from pdlib.exercises.report import (ExerciseResult, NotebookResult, Report, table, write_csv,
-                                    write_feedback, write_json, write_junit)
+from pdlib.exercises.gradebooks import write_csv
+from pdlib.exercises.report import (ExerciseResult, NotebookResult, Report, table, write_feedback,
+                                    write_json, write_junit)
 from pdlib.exercises.sandbox import Outcome
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -121,6 +122,7 @@ def _submissions(subs: Path) -> None:
 
     _put(subs, "twice", f"{DESIRED}.ipynb", _blank())
     _put(subs, "twice", f"resubmitted_{DESIRED}.ipynb", _source())
+    os.utime(subs / "twice" / f"{DESIRED}.ipynb", (1e9, 1e9))  # the older copy
     _put(subs, "dave", f"{SPRING}.ipynb", _source(SPRING))
     nb = _blank()
     nb.cells.append(nbformat.v4.new_code_cell("print('<script>alert(1)</script>')"))
@@ -172,7 +174,7 @@ def test_grader_reports_each_kind_of_submission(graded):
     assert _statuses(by["looping"]) == {"steady_state": "error", "pd_force": "error"}
     assert "timed out" in by["looping"]["exercises"]["pd_force"]["message"]
     summary = data["summary"]
-    assert set(summary) == {"passed", "failed", "not attempted", "error", "flagged"}
+    assert set(summary) == {"passed", "failed", "not attempted", "error", "flagged", "overridden"}
     assert summary == {s: sum(e["status"] == s for n in data["notebooks"]
                               for e in [*n["exercises"].values(), *n["questions"].values()])
                        for s in summary}
@@ -196,11 +198,14 @@ def test_every_submission_appears_even_an_unreadable_one(graded):
 
 def test_the_report_has_the_documented_shape(graded):
     data = graded["data"]
-    assert set(data) == {"seed", "sandbox", "notebooks", "students", "flagged", "summary"}
+    assert set(data) == {"seed", "sandbox", "notebooks", "students", "flagged", "summary", "root",
+                         "copies", "notes", "overrides"}
+    assert data["copies"] == "latest" and data["notes"] == [] and data["overrides"] == []
     assert data["seed"] == SEED and data["sandbox"]["enabled"] is True
     for n in data["notebooks"]:
         assert set(n) == {"path", "student", "notebook", "matched_by", "status", "seconds", "note",
-                          "points", "max_points", "exercises", "questions"}
+                          "points", "max_points", "exercises", "questions", "name", "late",
+                          "attempt", "mtime", "counted"}
         items = [*n["exercises"].values(), *n["questions"].values()]
         assert n["points"] == sum(e["points"] for e in items)
         assert n["max_points"] == sum(e["max_points"] for e in items)
@@ -286,7 +291,7 @@ def test_copying_is_flagged_scored_zero_and_listed(graded, capsys):
     assert suite.get("failures") == "1" and suite.find("testcase/failure") is not None
 
 
-def test_the_gradebook_counts_the_better_of_two_copies(graded):
+def test_the_gradebook_counts_the_latest_of_two_copies(graded):
     twice = graded["by"]["twice"]
     assert isinstance(twice, list) and len(twice) == 2
     assert sorted(n["points"] for n in twice) == [0, DESIRED_POINTS]
@@ -298,7 +303,8 @@ def test_the_csv_gradebook(graded):
     rows = list(csv.reader(io.StringIO(graded["csv"].read_text(encoding="utf-8"), newline="")))
     names = [n for n in checks.CATALOGUE if n in {"steady_state", "pd_force"} or checks.CATALOGUE[n].notebook == SPRING]
     names += [q for q in checks.QUESTIONS if checks.QUESTIONS[q].notebook in (DESIRED, SPRING)]
-    assert rows[0] == ["student", *names, "total"]
+    assert rows[0] == ["student", "name", *names, f"{SPRING} total", f"{DESIRED} total", "total",
+                       "late", "attempt"]
     by = {r[0]: dict(zip(rows[0], r)) for r in rows[1:]}
     assert len(by) == len(graded["data"]["students"])
     assert by["twice"]["steady_state"] == "1" and by["twice"]["total"] == str(DESIRED_POINTS)
@@ -526,7 +532,7 @@ def test_without_a_sandbox_grading_is_refused(tmp_path, monkeypatch, capsys):
 
 def test_grader_rejects_a_missing_folder(tmp_path, capsys):
     assert main(["grade", str(tmp_path / "nope")]) == 2
-    assert "must be a directory" in capsys.readouterr().err
+    assert "must be a folder or a .zip" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("args, words", [
@@ -562,8 +568,9 @@ def test_the_command_writes_every_report_and_exits_0_whatever_the_scores(tmp_pat
     assert data["seed"] == 11 and data["sandbox"]["enabled"] is False
     assert data["students"] == {"alice": {"points": 0, "max_points": DESIRED_POINTS}}
     assert ET.parse(out["junit"]).getroot().tag == "testsuites"
-    assert out["csv"].read_text().splitlines()[0] == ",".join(["student", "steady_state", "pd_force",
-                                                               *DESIRED_QUESTIONS, "total"])
+    assert out["csv"].read_text().splitlines()[0] == ",".join(
+        ["student", "name", "steady_state", "pd_force", *DESIRED_QUESTIONS, f"{DESIRED} total",
+         "total", "late", "attempt"])
     assert (tmp_path / "fb" / "alice" / f"{DESIRED}.html").exists()
 
 
@@ -620,13 +627,15 @@ def _report(rows):
     return Report(1, {"enabled": True, "detail": ""}, "subs", notebooks)
 
 
-def test_the_gradebook_counts_the_better_copy_not_a_merge():
+def test_copies_best_counts_the_better_copy_not_a_merge():
     report = _report([
         ("ann", DESIRED, {"steady_state": ("passed", 1), "pd_force": ("failed", 0)}),
         ("ann", DESIRED, {"steady_state": ("error", 0), "pd_force": ("passed", 1)}),
         ("ann", DESIRED, {"steady_state": ("failed", 0), "pd_force": ("failed", 0)}),
         ("=cmd|' /C calc'!A0", DESIRED, {"steady_state": ("flagged", 0), "pd_force": ("passed", 1)}),
     ])
+    assert report.students()["ann"]["points"] == 0  # the latest (here: the last) copy
+    report.copies = "best"
     assert report.students() == {"=cmd|' /C calc'!A0": {"points": 1, "max_points": 2},
                                  "ann": {"points": 1, "max_points": 2}}
     assert report.flagged() == [{"path": "subs/=cmd|' /C calc'!A0/3.ipynb", "student": "=cmd|' /C calc'!A0",
@@ -642,7 +651,8 @@ def test_the_csv_cannot_run_a_formula(tmp_path):
     report = _report([("=cmd|' /C calc'!A0", DESIRED, {"steady_state": ("passed", 1)})])
     write_csv(report, tmp_path / "g.csv")
     rows = list(csv.reader(io.StringIO((tmp_path / "g.csv").read_text(encoding="utf-8"), newline="")))
-    assert rows == [["student", "steady_state", "total"], ["'=cmd|' /C calc'!A0", "1", "1"]]
+    assert rows == [["student", "name", "steady_state", f"{DESIRED} total", "total", "late", "attempt"],
+                    ["'=cmd|' /C calc'!A0", "", "1", "1", "1", "", ""]]
 
 
 def test_the_kernel_side_keeps_only_the_last_marked_line():
@@ -722,7 +732,8 @@ def test_a_blank_answer_is_not_attempted_and_a_missing_one_an_error(asked):
 
 def test_questions_are_columns_of_the_gradebook_and_test_cases_of_junit(asked):
     rows = list(csv.reader(io.StringIO((asked["folder"] / "grades.csv").read_text(encoding="utf-8"), newline="")))
-    assert rows[0] == ["student", "steady_state", "pd_force", *DESIRED_QUESTIONS, "total"]
+    assert rows[0] == ["student", "name", "steady_state", "pd_force", *DESIRED_QUESTIONS,
+                       f"{DESIRED} total", "total", "late", "attempt"]
     by = {r[0]: dict(zip(rows[0], r)) for r in rows[1:]}
     assert by["right"]["total"] == str(DESIRED_POINTS) and by["missing"]["target_for_rest"] == "0"
     suite = next(s for s in ET.parse(asked["folder"] / "report.xml").getroot() if "blank" in s.get("name"))

@@ -37,9 +37,11 @@ import nbformat
 
 from .. import checks
 from ..checks import engine, questions, running, transfer
-from . import copying
-from .kernel import execute
+from . import copying, intake
 from . import sandbox as sandboxing
+from .gradebooks import write_csv
+from .intake import exercise_notebooks, identify
+from .kernel import execute
 from .report import (
     SYMBOLS,
     ExerciseResult,
@@ -47,14 +49,14 @@ from .report import (
     Report,
     check_output_paths,
     table,
-    write_csv,
     write_feedback,
     write_json,
     write_junit,
 )
 
 __all__ = ["SYMBOLS", "ExerciseResult", "NotebookResult", "Report", "check_output_paths", "execute",
-           "exercises_of", "grade", "grade_submission", "identify", "items_of", "parse_memory",
+           "exercises_of", "grade", "grade_submission", "identify", "item_points", "items_of",
+           "parse_memory",
            "questions_of", "sandbox_limits", "table", "write_csv", "write_feedback", "write_json",
            "write_junit"]
 
@@ -65,8 +67,6 @@ ANSWERS_LIMIT = 20 * 1024**2
 #: Seconds allowed, beyond the notebook's and its answers', for the run to start and end.
 STARTUP_SECONDS = 60.0
 
-#: Separators around the exercise notebook's stem in a submission's file name.
-SEPARATORS = "_-. "
 #: What reads the answers of a run that left none readable.
 UNREADABLE_ANSWERS = "the submission's answers could not be read"
 
@@ -77,8 +77,14 @@ UNREADABLE_ANSWERS = "the submission's answers could not be read"
 CHILD_ENTRY = ("import sys; sys.modules.setdefault('rfc3987_syntax', None); "
           "from pdlib.exercises.__main__ import main; sys.exit(main(sys.argv[1:]))")
 
-def _stems() -> set[str]:
-    return {ex.notebook for ex in checks.CATALOGUE.values() if ex.notebook}
+#: Run as root, in the run's folder: hands the folder to the user id ``argv[1]``, drops every
+#: privilege to it and runs the rest of ``argv`` (the grader without bubblewrap, on a machine
+#: where it is root, as on Gradescope: :mod:`pdlib.exercises.gradescope`).
+DROP_TO_USER = ("import os, sys; uid = int(sys.argv[1]); "
+                "[os.lchown(os.path.join(d, n), uid, uid) for d, ds, fs in os.walk('.') "
+                "for n in ds + fs]; os.chown('.', uid, uid); os.setgroups([]); "
+                "os.setresgid(uid, uid, uid); os.setresuid(uid, uid, uid); "
+                "os.execv(sys.argv[2], sys.argv[2:])")
 
 
 def exercises_of(notebook: str) -> list[str]:
@@ -94,59 +100,6 @@ def questions_of(notebook: str) -> list[str]:
 def items_of(notebook: str) -> list[str]:
     """Everything graded in an exercise notebook: its exercises, then its questions."""
     return exercises_of(notebook) + questions_of(notebook)
-
-
-def identify(path, root, nb=None) -> tuple[str, str, str]:
-    """The exercise notebook, how it was found, and the student of a submission.
-
-    Parameters
-    ----------
-    path : path
-        The submission.
-    root : path
-        The submissions folder.
-    nb : nbformat.NotebookNode, optional
-        The submission, read; its ``metadata.pdlib.exercise_notebook`` names its exercise
-        notebook, and only without it is the file name searched for a notebook's stem.
-
-    Returns
-    -------
-    notebook : str
-        The exercise notebook's stem, ``""`` if none is recognised.
-    matched_by : str
-        ``"metadata"``, ``"file name"`` or ``""``.
-    student : str
-        The first folder under ``root``; for a file directly in ``root``, its name with the
-        exercise notebook's stem and the separators around it removed (the whole file stem
-        when that leaves nothing or no stem is recognised).
-
-    Examples
-    --------
-    >>> identify("subs/alice_05_desired_velocity_exercises.ipynb", "subs")
-    ('05_desired_velocity_exercises', 'file name', 'alice')
-    >>> identify("subs/bob/hw5.ipynb", "subs")
-    ('', '', 'bob')
-    """
-    path, root, stems = Path(path), Path(root), _stems()
-    notebook, matched_by = "", ""
-    meta = (nb or {}).get("metadata", {}) if isinstance(nb, dict) else {}
-    pdlib_meta = meta.get("pdlib") if isinstance(meta, dict) else None
-    claimed = pdlib_meta.get("exercise_notebook") if isinstance(pdlib_meta, dict) else None
-    if isinstance(claimed, str) and claimed in stems:
-        notebook, matched_by = claimed, "metadata"
-    else:
-        found = sorted((s for s in stems if s in path.stem), key=len, reverse=True)
-        if found:
-            notebook, matched_by = found[0], "file name"
-    parts = path.relative_to(root).parts
-    if len(parts) > 1:
-        return notebook, matched_by, parts[0]
-    student = path.stem
-    named = next((s for s in sorted(stems, key=len, reverse=True) if s in path.stem), "")
-    if named:
-        before, _, after = path.stem.partition(named)
-        student = "_".join(p for p in (before.strip(SEPARATORS), after.strip(SEPARATORS)) if p) or path.stem
-    return notebook, matched_by, student
 
 
 def parse_memory(text) -> int:
@@ -284,7 +237,7 @@ def _scored(name: str, status: str, message: str, points: int, reasons: list[str
     return ExerciseResult(status, message, points if status == "passed" else 0, points, reasons)
 
 
-def _points(name: str) -> int:
+def item_points(name: str) -> int:
     """The points of an item: an exercise of the catalogue or a question."""
     item = checks.CATALOGUE.get(name) or questions.QUESTIONS[name]
     return item.points
@@ -294,7 +247,7 @@ def _not_graded(path, root, status: str, reason: str, start: float) -> NotebookR
     """A submission none of whose items could be graded: each an error, with ``reason``."""
     notebook, matched_by, student = identify(path, root)
     why = {"unreadable": "the notebook could not be read"}.get(status, "the grader failed on it")
-    graded = {n: ExerciseResult("error", f"{why}: {reason}", 0, _points(n))
+    graded = {n: ExerciseResult("error", f"{why}: {reason}", 0, item_points(n))
               for n in items_of(notebook)}
     names = exercises_of(notebook)
     return NotebookResult(str(path), student, notebook, matched_by, status,
@@ -304,7 +257,8 @@ def _not_graded(path, root, status: str, reason: str, start: float) -> NotebookR
 
 
 def _run_in_sandbox(name: str, nb_bytes: bytes, cases: dict, *, timeout, limits, use_sandbox,
-                    mpl_cache) -> tuple[dict, str, "sandboxing.Outcome | None", str]:
+                    mpl_cache, run_as: int | None = None
+                    ) -> tuple[dict, str, "sandboxing.Outcome | None", str]:
     """Run one submission; its answers (or None), executed notebook text, outcome and problem."""
     case_timeout = engine.CASE_TIMEOUT
     budget = timeout + sum(len(c) * case_timeout + 10 for c in cases.values()) + STARTUP_SECONDS
@@ -314,9 +268,14 @@ def _run_in_sandbox(name: str, nb_bytes: bytes, cases: dict, *, timeout, limits,
         (workdir / "cases.json").write_text(json.dumps(cases, allow_nan=False))
         argv = [sys.executable, "-c", CHILD_ENTRY, "_execute", name, "--cases", "cases.json",
                 "--timeout", repr(float(timeout)), "--case-timeout", repr(float(case_timeout))]
+        if run_as is not None:
+            argv = [sys.executable, "-c", DROP_TO_USER, str(int(run_as)), *argv]
         try:
+            # PYTHONPATH: the run imports the grader's own pdlib, also where the environment's
+            # editable install points at another checkout
             outcome = sandboxing.run(argv, workdir, timeout=budget, limits=limits, sandbox=use_sandbox,
-                                    mpl_cache=mpl_cache)
+                                    mpl_cache=mpl_cache,
+                                    env={"PYTHONPATH": str(sandboxing.PACKAGE.parent)})
         except (sandboxing.SandboxUnavailable, OSError) as exc:
             return None, "", None, f"the submission could not be run: {exc}"
         problem = ""
@@ -338,7 +297,8 @@ def _last_line(text: str) -> str:
 
 
 def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=None,
-                     use_sandbox: bool = True, mpl_cache=None) -> NotebookResult:
+                     use_sandbox: bool = True, mpl_cache=None,
+                     run_as: int | None = None) -> NotebookResult:
     """Grade one submission (see the module docstring).
 
     Parameters
@@ -353,6 +313,9 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
     use_sandbox : bool
     mpl_cache : path, optional
         From :func:`pdlib.exercises.sandbox.prepare_matplotlib_cache`.
+    run_as : int, optional
+        A user id to run the notebook as (the grader must be root); for a grader without
+        bubblewrap on a machine of its own (Gradescope's container).
 
     Returns
     -------
@@ -379,13 +342,14 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
         return result
     cases = {n: checks.CATALOGUE[n].cases(seed) for n in names}
     try:
-        flags = copying.find_copying(sorted(source.items()), copying.forbidden_names(names), sorted(_stems()))
+        flags = copying.find_copying(sorted(source.items()), copying.forbidden_names(names), sorted(exercise_notebooks()))
     except Exception as exc:  # never lose a grade to the copying check
         flags, result.note = [], f"the copying check failed: {type(exc).__name__}: {exc}"
     name = re.sub(r"[^\w.-]", "_", path.name).lstrip("-.") or "submission.ipynb"
     answers, executed, outcome, problem = _run_in_sandbox(
         name, raw, {n: [transfer.encode(c.args()) for c in cs] for n, cs in cases.items()},
-        timeout=timeout, limits=limits or sandboxing.Limits(), use_sandbox=use_sandbox, mpl_cache=mpl_cache)
+        timeout=timeout, limits=limits or sandboxing.Limits(), use_sandbox=use_sandbox,
+        mpl_cache=mpl_cache, run_as=run_as)
     stopped = outcome.stopped if outcome else ""
     if outcome is None:
         result.status, note = "error", problem
@@ -421,27 +385,25 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
     return result
 
 
-def _find(root: Path, exclude) -> list[Path]:
-    skip = [Path(p).resolve() for p in exclude if p is not None]
-    found = []
-    for p in sorted(root.rglob("*.ipynb")):
-        if ".ipynb_checkpoints" in p.parts or not p.is_file():
-            continue
-        if any(s == p.resolve() or s in p.resolve().parents for s in skip):
-            continue
-        found.append(p)
-    return found
+def _placed(result: NotebookResult, sub: "intake.Submission") -> NotebookResult:
+    """``result`` with the student, name, place and attempt the download gives it."""
+    result.path, result.student, result.name = sub.shown, sub.student, sub.name
+    result.late, result.attempt, result.mtime = sub.late, sub.attempt, sub.mtime
+    return result
 
 
 def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress: bool = True,
           sandbox: bool = True, seed: int | None = None, memory: int | str = 2 * 1024**3,
-          exclude=()) -> Report:
-    """Grade every ``.ipynb`` under ``submissions`` (recursively), in parallel.
+          exclude=(), layout: str = "auto", names: str | None = None, copies: str = "latest",
+          only=None, zip_limits: "intake.ZipLimits" = intake.ZipLimits(),
+          students_found=None, run_as: int | None = None) -> Report:
+    """Grade every ``.ipynb`` of ``submissions`` (a folder, recursively, or a zip), in parallel.
 
     Parameters
     ----------
-    submissions : path
-        The submissions folder: one folder per student, or files named after the student.
+    submissions : path or list of path
+        Downloads, each a folder or a ``.zip`` (:func:`pdlib.exercises.intake.collect`):
+        one folder per student, files named after the student, or an LMS's layout.
     timeout : float
         Seconds each notebook's cells may run (> 0).
     jobs : int, optional
@@ -458,6 +420,20 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
         Memory of each sandbox, in bytes or as ``"2G"``.
     exclude : iterable of path
         Files or folders under ``submissions`` not to grade (e.g. the feedback folder).
+    layout : str
+        One of :data:`pdlib.exercises.intake.LAYOUTS`.
+    names : str, optional
+        ``--names``: a regular expression that replaces the layout.
+    copies : str
+        Which copy of a student's exercise notebook counts: ``"latest"`` or ``"best"``.
+    only : iterable of str, optional
+        Grade only these students (every one must have a submission).
+    zip_limits : pdlib.exercises.intake.ZipLimits
+    students_found : callable, optional
+        Called with the set of every student found, before anything is graded (and before
+        ``only`` selects); an exception it raises stops the run.
+    run_as : int, optional
+        Run the notebooks as this user id (see :func:`grade_submission`).
 
     Returns
     -------
@@ -470,9 +446,13 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
     pdlib.exercises.sandbox.SandboxUnavailable
         If ``sandbox`` is true and no sandbox can be made here.
     """
-    root = Path(submissions)
-    if not root.is_dir():
-        raise ValueError(f"submissions must be a directory, got {root}")
+    sources = [Path(s) for s in (submissions if isinstance(submissions, (list, tuple))
+                                 else [submissions])]
+    for source in sources:
+        if not (source.is_dir() or source.is_file()):
+            raise ValueError(f"submissions must be a folder or a .zip, got {source}")
+    if copies not in ("latest", "best"):
+        raise ValueError(f"--copies must be latest or best, not {copies!r}")
     if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
         raise ValueError(f"--timeout must be a positive number of seconds, not {timeout}")
     if jobs is not None and jobs < 1:
@@ -488,10 +468,26 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
     else:
         detail = "--no-sandbox: the submissions ran with the grader's own rights"
     seed = secrets.randbits(32) if seed is None else int(seed)
-    report = Report(seed, {"enabled": bool(sandbox), "detail": detail}, str(root))
-    paths = _find(root, exclude)
+    report = Report(seed, {"enabled": bool(sandbox), "detail": detail},
+                    str(sources[0]) if len(sources) == 1 else ", ".join(map(str, sources)),
+                    copies=copies)
     jobs = jobs or os.cpu_count() or 1
     with tempfile.TemporaryDirectory(prefix="pdlib-grade-run-") as tmp:
+        subs = []
+        for i, source in enumerate(sources):
+            found = intake.collect(source, Path(tmp) / f"source-{i}", layout=layout, names=names,
+                                   exclude=exclude, zip_limits=zip_limits)
+            subs += found.submissions
+            report.notes += found.notes
+        if students_found is not None:
+            students_found({s.student for s in subs})
+        if only is not None:
+            wanted = set(only)
+            unknown = wanted - {s.student for s in subs}
+            if unknown:
+                raise ValueError(f"--only: no submission of {', '.join(sorted(unknown))}")
+            subs = [s for s in subs if s.student in wanted]
+        paths = subs
         try:
             mpl_cache = sandboxing.prepare_matplotlib_cache(Path(tmp) / "matplotlib")
         except Exception:  # without the cache each run builds its own: slower, not wrong
@@ -499,17 +495,20 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
         bar = _progress_bar(len(paths), progress)
         lock = threading.Lock()
 
-        def one(path: Path) -> NotebookResult:
+        def one(sub: "intake.Submission") -> NotebookResult:
+            path, root = sub.path, sub.path.parent
             if bar is not None:
                 with lock:
-                    name = str(path.relative_to(root))
+                    name = sub.shown
                     bar.set_postfix_str(name if len(name) <= 60 else "…" + name[-59:])
             start = time.perf_counter()
             try:
-                return grade_submission(path, root, seed=seed, timeout=timeout, limits=limits,
-                                        use_sandbox=sandbox, mpl_cache=mpl_cache)
+                return _placed(grade_submission(path, root, seed=seed, timeout=timeout,
+                                                limits=limits, use_sandbox=sandbox,
+                                                mpl_cache=mpl_cache, run_as=run_as), sub)
             except Exception as exc:  # one submission must never stop the run
-                return _not_graded(path, root, "error", f"{type(exc).__name__}: {str(exc)[:300]}", start)
+                return _placed(_not_graded(path, root, "error",
+                                           f"{type(exc).__name__}: {str(exc)[:300]}", start), sub)
 
         try:
             with ThreadPoolExecutor(max_workers=jobs) as pool:
@@ -521,6 +520,7 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
             if bar is not None:
                 bar.close()
     report.notebooks.sort(key=lambda r: r.path)
+    report.count()
     return report
 
 
