@@ -91,7 +91,8 @@ def _leading_term(t, e0, v0, m, k, b):
 
 
 @styled
-def log_distance_figure(m=1.0, k=4.0, zetas=(2.0, 1.0, 0.2), x0=1.0, v0=0.0, eps=1e-3, t_end=None):
+def log_distance_figure(m=1.0, k=4.0, zetas=(2.0, 1.0, 0.2), x0=1.0, v0=0.0, eps=1e-3,
+                        t_end=None):
     """The distance to the target on a logarithmic axis, for the three regimes (Misconception I).
 
     Top: :math:`|x - x_d|` with the term that dominates it at large times (dashed), the band
@@ -136,30 +137,19 @@ def log_distance_figure(m=1.0, k=4.0, zetas=(2.0, 1.0, 0.2), x0=1.0, v0=0.0, eps
         c = COLORS[name]
         lead = _leading_term(t[1:], x0, v0, m, k, b)
         floor = min(floor, lead[-1])
-        top.semilogy(
-            t, np.abs(x), color=c, lw=2, label=f"{regime_label(name)}, $\\zeta$ = {zeta:g}"
-        )
+        top.semilogy(t, np.abs(x), color=c, lw=2,
+                     label=f"{regime_label(name)}, $\\zeta$ = {zeta:g}")
         top.semilogy(t[1:], lead, color=c, lw=1, ls="--")
         top.plot([settle], [eps], "o", color=c, ms=6)
         bottom.semilogy(t, np.hypot(x, v / omega), color=c, lw=2, label=regime_label(name))
     top.axhline(eps, color=COLORS["muted"], lw=1, ls=":")
-    top.annotate(
-        f"band half-width $\\varepsilon$ = {eps:g} m",
-        (0.0, eps),
-        xytext=(2, -11),
-        textcoords="offset points",
-        ha="left",
-        fontsize=8,
-        color="0.3",
-    )
+    top.annotate(f"band half-width $\\varepsilon$ = {eps:g} m", (0.0, eps), xytext=(2, -11),
+                 textcoords="offset points", ha="left", fontsize=8, color="0.3")
     top.set_ylim(max(1e-4 * eps, 0.1 * floor), 3.0 * np.hypot(x0, v0 / omega))
     top.set_title("solid: |x - x_d|; dashed: its dominant term; dots: settling time")
     label_axes(top, y="distance to target |x - x_d| (m)")
-    label_axes(
-        bottom,
-        x="time",
-        y="distance of the state from rest\n$\\sqrt{(x-x_d)^2 + (v/\\omega_0)^2}$ (m)",
-    )
+    label_axes(bottom, x="time",
+               y="distance of the state from rest\n$\\sqrt{(x-x_d)^2 + (v/\\omega_0)^2}$ (m)")
     top.legend(loc="lower left")
     bottom.legend(loc="lower left")
     return fig
@@ -175,9 +165,8 @@ def _settling_times_map(x, y, times, eps, **mesh):
 
 
 @styled
-def settling_gains_map(
-    x0=1.0, v0=0.0, m=1.0, eps=0.01, k_range=(1.0, 1000.0), zeta_range=(0.1, 3.0), shape=(161, 117)
-):
+def settling_gains_map(x0=1.0, v0=0.0, m=1.0, eps=0.01, k_range=(1.0, 1000.0),
+                       zeta_range=(0.1, 3.0), shape=(161, 117)):
     """Heat map of the settling time over stiffness and damping ratio (Misconception II).
 
     One batched call of :func:`pdlib.settling.time_to_within` on a grid of ``shape[0]``
@@ -215,25 +204,20 @@ def settling_gains_map(
     zeta = np.linspace(*zeta_range, shape[1])
     b = zeta[:, None] * critical_damping(m, k[None, :])
     times = time_to_within(eps, x0, v0, m, k[None, :], b)
-    fig, ax = _settling_times_map(
-        k, zeta, times, eps, norm=LogNorm(vmin=times.min(), vmax=times.max())
-    )
+    fig, ax = _settling_times_map(k, zeta, times, eps,
+                                  norm=LogNorm(vmin=times.min(), vmax=times.max()))
     ax.axhline(1.0, color="white", lw=1.2, ls="--")
     ax.plot(k, zeta[np.argmin(times, axis=0)], color="white", lw=1.5, ls=":")
     ax.set_xscale("log")
     label_axes(ax, x="stiffness", y="damping ratio $\\zeta$ (1)")
-    ax.set_title(
-        f"start x0 = {x0:g} m, v0 = {v0:g} m/s, m = {m:g} kg; "
-        "dashed: $\\zeta$ = 1, dotted: fastest $\\zeta$",
-        fontsize=9,
-    )
+    ax.set_title(f"start x0 = {x0:g} m, v0 = {v0:g} m/s, m = {m:g} kg; "
+                 "dashed: $\\zeta$ = 1, dotted: fastest $\\zeta$", fontsize=9)
     return fig
 
 
 @styled
-def settling_states_map(
-    m=1.0, k=4.0, zeta=1.0, eps=0.01, x0_range=(-2.0, 2.0), v0_range=(-8.0, 8.0), shape=(201, 201)
-):
+def settling_states_map(m=1.0, k=4.0, zeta=1.0, eps=0.01, x0_range=(-2.0, 2.0),
+                        v0_range=(-8.0, 8.0), shape=(201, 201)):
     """Heat map of the settling time over the initial state, for fixed gains (Misconception II).
 
     One batched call of :func:`pdlib.settling.time_to_within` on a grid of initial positions
@@ -274,23 +258,14 @@ def settling_states_map(
         ax.plot(x0, -np.sqrt(k / m) * x0, color="white", lw=1.2, ls="--")
         ax.set_ylim(*v0_range)
     label_axes(ax, x="initial position x0 (m)", y="initial velocity v0 (m/s)")
-    ax.set_title(
-        f"m = {m:g} kg, k = {k:g} N/m, $\\zeta$ = {zeta:g}, target 0"
-        + ("; dashed: $v_0 = -\\sqrt{k/m}\\,x_0$" if zeta == 1.0 else ""),
-        fontsize=9,
-    )
+    ax.set_title(f"m = {m:g} kg, k = {k:g} N/m, $\\zeta$ = {zeta:g}, target 0"
+                 + ("; dashed: $v_0 = -\\sqrt{k/m}\\,x_0$" if zeta == 1.0 else ""), fontsize=9)
     return fig
 
 
 @styled
-def stiff_spring_figure(
-    m=1.0,
-    x0=1.0,
-    ratio=0.01,
-    dt=1.0 / 60.0,
-    arrival_times=(0.5, 0.2, 0.13),
-    method="semi_implicit_euler",
-):
+def stiff_spring_figure(m=1.0, x0=1.0, ratio=0.01, dt=1.0 / 60.0, arrival_times=(0.5, 0.2, 0.13),
+                        method="semi_implicit_euler"):
     """What a stiff spring costs: the integrator's stability limit and the force spike.
 
     For each requested arrival time ``T`` the critically damped spring is chosen so that the
@@ -340,41 +315,29 @@ def stiff_spring_figure(
             warnings.simplefilter("ignore", RuntimeWarning)  # the unstable run is the point
             run = simulate(m, k, b, x0, 0.0, dt, steps, method=method)
         t_fine = np.linspace(0.0, t_show, 600)
-        left.plot(
-            t_fine,
-            response(t_fine, x0, 0.0, m, k, b)[0],
-            color=c,
-            lw=1.5,
-            label=f"T = {arrival:g} s, $h\\,\\omega_0$ = {dt * g:.2f}",
-        )
+        left.plot(t_fine, response(t_fine, x0, 0.0, m, k, b)[0], color=c, lw=1.5,
+                  label=f"T = {arrival:g} s, $h\\,\\omega_0$ = {dt * g:.2f}")
         left.plot(run.t, run.x, "o", color=c, ms=3, mfc="none")
     left.axhspan(-ratio * abs(x0), ratio * abs(x0), color=COLORS["muted"], alpha=0.25, lw=0)
     left.set_ylim(-1.5 * abs(x0), 1.5 * abs(x0))
     label_axes(left, x="time", y="position")
-    left.set_title(f"lines: exact; circles: {method.replace('_', ' ')}, h = {dt:.4g} s", fontsize=9)
+    left.set_title(f"lines: exact; circles: {method.replace('_', ' ')}, h = {dt:.4g} s",
+                   fontsize=9)
     left.legend()
     arrivals = np.geomspace(0.02, 2.0, 200)
     right.loglog(arrivals, m * (g_t / arrivals) ** 2 * abs(x0), color=COLORS["critical"], lw=2)
     right.axvspan(arrivals[0], t_min, color=COLORS["underdamped"], alpha=0.2, lw=0)
     right.axvline(t_min, color=COLORS["underdamped"], lw=1.2, ls="--")
-    right.annotate(
-        f"unstable for\nh = {dt:.4g} s",
-        (t_min, right.get_ylim()[0]),
-        xytext=(-6, 8),
-        textcoords="offset points",
-        ha="right",
-        fontsize=8,
-        color=COLORS["underdamped"],
-    )
+    right.annotate(f"unstable for\nh = {dt:.4g} s", (t_min, right.get_ylim()[0]), xytext=(-6, 8),
+                   textcoords="offset points", ha="right", fontsize=8, color=COLORS["underdamped"])
     label_axes(right, x="requested arrival time T (s)", y="initial spring force k |x0| (N)")
     right.set_title("force grows as 1/T$^2$", fontsize=9)
     return fig
 
 
 @styled
-def simulated_settling_figure(
-    ratio=0.01, zeta=1.0, method="semi_implicit_euler", n=40001, h_omega_min=0.01, upto=0.999
-):
+def simulated_settling_figure(ratio=0.01, zeta=1.0, method="semi_implicit_euler", n=40001,
+                              h_omega_min=0.01, upto=0.999):
     """Settling time of the simulated particle against that of the exact motion, over the step.
 
     The particle released from rest at 1 (the band is ``ratio`` of the initial distance) is
@@ -424,20 +387,13 @@ def simulated_settling_figure(
     sim_label = f"simulated ({method.replace('_', ' ')})"
     for ax, scale in ((left, np.ones_like(u)), (right, u)):
         ax.plot(u, counts * scale, color=COLORS["underdamped"], lw=1.5, label=sim_label)
-        ax.plot(
-            u, exact / u * scale, color=COLORS["critical"], lw=1.5, ls="--", label="exact motion"
-        )
-        ax.plot(
-            [u[best]],
-            [counts[best] * scale[best]],
-            "o",
-            color=COLORS["underdamped"],
-            ms=6,
-            label=f"fewest: {counts[best]:.0f} steps at $h\\omega_0$ = {u[best]:.4f}",
-        )
-        ax.axvline(
-            limit, color=COLORS["muted"], lw=1.2, ls=":", label=f"stability limit {limit:.4f}"
-        )
+        ax.plot(u, exact / u * scale, color=COLORS["critical"], lw=1.5, ls="--",
+                    label="exact motion")
+        ax.plot([u[best]], [counts[best] * scale[best]], "o",
+                color=COLORS["underdamped"], ms=6,
+                label=f"fewest: {counts[best]:.0f} steps at $h\\omega_0$ = {u[best]:.4f}")
+        ax.axvline(limit, color=COLORS["muted"], lw=1.2, ls=":",
+                   label=f"stability limit {limit:.4f}")
         ax.set_xlim(0.0, 1.02 * limit)
     left.set_yscale("log")
     left.set_ylim(0.5 * counts[best], 2.0 * exact / h_omega_min)
@@ -490,28 +446,17 @@ def desired_velocity_figure(m=1.0, k=1.0, x0=1.0, v0=0.0, x_d=0.0, v_ds=(0.0, -1
     looks = ((COLORS["critical"], "-"), (COLORS["overdamped"], "--"))
     for (c, ls), v_d in zip(looks, v_ds):
         x, _ = response(t, x0, v0, m, k, b, x_d=x_d, v_d=v_d)
-        ax.plot(
-            t, x, color=c, ls=ls, lw=2, label=f"target ($x_d$, $v_d$) = ({x_d:g} m, {v_d:g} m/s)"
-        )
+        label = f"target ($x_d$, $v_d$) = ({x_d:g} m, {v_d:g} m/s)"
+        ax.plot(t, x, color=c, ls=ls, lw=2, label=label)
         ax.axhline(steady_state(m, k, b, x_d, v_d), color=c, lw=0.8, ls=":")
     rest = steady_state(m, k, b, x_d, v_ds[1])
     t_arrow = 0.85 * t_end
-    ax.annotate(
-        "",
-        xy=(t_arrow, rest),
-        xytext=(t_arrow, x_d),
-        arrowprops=dict(arrowstyle="<->", color=COLORS["underdamped"], lw=1.5),
-    )
-    ax.annotate(
-        f"steady-state error\n(b/k) $v_d$ = {rest - x_d:g} m",
-        (t_arrow, 0.5 * (x_d + rest)),
-        xytext=(-8, 0),
-        textcoords="offset points",
-        ha="right",
-        va="center",
-        fontsize=8,
-        color=COLORS["underdamped"],
-    )
+    ax.annotate("", xy=(t_arrow, rest), xytext=(t_arrow, x_d),
+                arrowprops=dict(arrowstyle="<->", color=COLORS["underdamped"], lw=1.5))
+    ax.annotate(f"steady-state error\n(b/k) $v_d$ = {rest - x_d:g} m",
+                (t_arrow, 0.5 * (x_d + rest)),
+                xytext=(-8, 0), textcoords="offset points", ha="right", va="center", fontsize=8,
+                color=COLORS["underdamped"])
     label_axes(ax, x="time", y="position")
     ax.set_title(f"critically damped, m = {m:g} kg, k = {k:g} N/m, b = {b:g} N s/m", fontsize=9)
     ax.legend()
@@ -561,23 +506,15 @@ def ramp_target_figure(m=1.0, k=4.0, x0=0.0, v0=0.0, speed=1.0, t_end=6.0):
     b = critical_damping(m, k)
     fig, (left, right) = new_figure(1, 2, figsize=(9.6, 3.6))
     left.plot(t, speed * t, color=COLORS["muted"], lw=3, alpha=0.7, label="target $x_d(t) = s\\,t$")
-    looks = (
-        (0.0, COLORS["critical"], "-", "$v_d$ = 0"),
-        (speed, COLORS["overdamped"], "--", f"$v_d$ = s = {speed:g} m/s"),
-    )
+    looks = ((0.0, COLORS["critical"], "-", "$v_d$ = 0"),
+             (speed, COLORS["overdamped"], "--", f"$v_d$ = s = {speed:g} m/s"))
     for v_d, c, ls, label in looks:
         x, _ = _ramp_response(t, x0, v0, m, k, b, speed, v_d)
         left.plot(t, x, color=c, ls=ls, lw=2, label=label)
         right.plot(t, x - speed * t, color=c, ls=ls, lw=2, label=label)
     right.axhline(-b * speed / k, color=COLORS["critical"], lw=0.8, ls=":")
-    right.annotate(
-        f"lag (b/k) s = {b * speed / k:g} m",
-        (t_end, -b * speed / k),
-        xytext=(-4, 5),
-        textcoords="offset points",
-        ha="right",
-        fontsize=8,
-    )
+    right.annotate(f"lag (b/k) s = {b * speed / k:g} m", (t_end, -b * speed / k), xytext=(-4, 5),
+                   textcoords="offset points", ha="right", fontsize=8)
     right.axhline(0.0, color="0.5", lw=0.8, ls="--")
     label_axes(left, y="position")
     label_axes(right, y="tracking error x - x_d(t) (m)")
