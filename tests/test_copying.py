@@ -42,7 +42,8 @@ def only(found, exercise, cell, line, *words):
     assert len(found) == 1, found
     flag = found[0]
     assert (flag.exercise, flag.cell, flag.line) == (exercise, cell, line), flag
-    assert flag.reason.startswith(f"cell {cell}, line {line} "), flag.reason
+    assert flag.reason.startswith("In ["), flag.reason
+    assert f"), line {line} " in flag.reason, flag.reason
     for word in words:
         assert word in flag.reason, (word, flag.reason)
     return flag
@@ -85,11 +86,11 @@ def test_a_forbidden_name_is_flagged_under_any_path(route):
 
 def test_the_three_usual_aliases_are_each_flagged():
     dotted = only(flags("import pdlib", solution("pdlib.model.steady_state" + CALL)), "steady_state", 1, 2)
-    assert dotted.reason == "cell 1, line 2 calls pdlib.model.steady_state, the reference of steady_state"
+    assert dotted.reason == "In [2] (def steady_state(m, k, b, x_d, v_d):), line 2 calls pdlib.model.steady_state, the reference of steady_state"
     found = flags("from pdlib.model import steady_state as s", solution("s" + CALL))
     assert [f.reason for f in found] == [
-        "cell 0, line 1 imports pdlib.model.steady_state (as s), the reference of steady_state",
-        "cell 1, line 2 calls pdlib.model.steady_state (as s), the reference of steady_state",
+        "In [1] (from pdlib.model import steady_state as...), line 1 imports pdlib.model.steady_state (as s), the reference of steady_state",
+        "In [2] (def steady_state(m, k, b, x_d, v_d):), line 2 calls pdlib.model.steady_state (as s), the reference of steady_state",
     ]
     module = only(flags("import pdlib.model as pm", solution("pm.steady_state" + CALL)), "steady_state", 1, 2)
     assert "pdlib.model.steady_state (as pm.steady_state)" in module.reason
@@ -101,7 +102,7 @@ def test_a_re_export_is_caught_by_identity():
     assert all("pdlib.steady_state (as ss) (the same object as pdlib.model.steady_state)" in f.reason
                for f in found)
     flag = only(flags("import pdlib", solution("pdlib.steady_state" + CALL)), "steady_state", 1, 2)
-    assert flag.reason == ("cell 1, line 2 calls pdlib.steady_state (the same object as "
+    assert flag.reason == ("In [2] (def steady_state(m, k, b, x_d, v_d):), line 2 calls pdlib.steady_state (the same object as "
                            "pdlib.model.steady_state), the reference of steady_state")
 
 
@@ -157,7 +158,7 @@ SOURCES = {
                           "inspect.getsource"),
     "getsourcefile imported": ("from inspect import getsourcefile as g\nimport pdlib\ng(pdlib.bvp)", 3,
                                "inspect.getsourcefile"),
-    "magic running a notebook": ("%run ../exercises/05_desired_velocity_exercises.ipynb", 1, "IPython line"),
+    "magic running a notebook": ("%run ../exercises/05_desired_velocity_exercises.ipynb", 1, "exercise notebook"),
 }
 
 
@@ -207,7 +208,8 @@ def test_changing_the_checks_is_flagged_for_every_exercise(route):
     last = source.count("\n") + 1
     flag = [f for f in found if "changes the checks" in f.reason]
     assert flag and flag[-1].line in (last - 1, last), found
-    assert flag[-1].reason.startswith(f"cell 0, line {flag[-1].line} ")
+    assert flag[-1].reason.startswith("In [1] (")
+    assert f", line {flag[-1].line} " in flag[-1].reason
 
 
 def test_changing_pdlib_itself_is_flagged():
@@ -302,7 +304,7 @@ def test_a_deeply_nested_cell_is_still_read():
 def test_flags_are_plain_sentences():
     flag = flags("import pdlib.model as pm", solution("pm.steady_state" + CALL))[0]
     assert isinstance(flag, Flag)
-    assert re.fullmatch(r"cell \d+, line \d+ [^\n]+", flag.reason)
+    assert re.fullmatch(r"In \[\d+\] \([^\n]*\), line \d+ [^\n]+", flag.reason)
 
 
 # --- the instructor's notebooks ---------------------------------------------------------------

@@ -26,17 +26,24 @@ from __future__ import annotations
 
 import ast
 import contextlib
+import functools
 import importlib
+import importlib.machinery
 import importlib.util
+import os
 import re
+import sys
 import types
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
 from .. import checks
-from .cells import parse_cell
+from . import review
+from .cells import Cell, automagic_name, cell_label, magic_call, read_cell
+from .review import Concern
 
-__all__ = ["Flag", "code_cells", "find_copying", "forbidden_names"]
+__all__ = ["Concern", "Flag", "code_cells", "examine", "find_copying", "find_review",
+           "forbidden_names"]
 
 
 @dataclass(frozen=True)
@@ -78,7 +85,13 @@ _FILE_ATTRS = {"__file__", "__path__", "__spec__", "__loader__", "__cached__", "
 _CHECK_DATA = ("reference", "mistakes", "cases")
 #: Functions of :mod:`inspect` that read source files.
 _INSPECT = {"getsource", "getsourcefile", "getsourcelines", "getfile", "findsource", "getcomments"}
-_BUILTINS = {"getattr", "setattr", "delattr", "vars", "__import__", "object"}
+_BUILTINS = {"getattr", "setattr", "delattr", "vars", "__import__", "object", *review.BUILTINS}
+#: Names of the kernel's shell and of the namespace's internals, reviewed wherever they appear.
+_SHELL_NAMES = {"get_ipython", "__builtins__", "__loader__", "__spec__"}
+#: Builtins that reach an attribute by a name given as an argument.
+_BY_NAME = {"getattr", "setattr", "delattr"}
+#: Magics whose use is not reviewed (with ``%matplotlib``, a backend named by one plain word).
+_QUIET_MAGICS = {"matplotlib", "time", "timeit"}
 #: Methods and functions that change a container or an object in place.
 _MUTATORS = {"update", "pop", "popitem", "clear", "setdefault", "__setitem__", "__delitem__",
              "append", "extend", "insert", "remove"}
@@ -205,6 +218,14 @@ class _Reader(ast.NodeVisitor):
         self.deferred: list[tuple[int, ast.AST]] = []
         self.called: set[int] = set()
         self.cell = 0
+        self.label = "In [ ] ()"
+        self.concerns: list[Concern] = []
+        self.allowed: set[int] = set()  # nodes of the check calls the notebook makes
+        self.covered: set[int] = set()  # nodes inside a name already sent to review
+        self.parsed = Cell("")
+        self.embedded: dict[int, object] = {}  # of every cell read (their trees are kept)
+        self.read: list[Cell] = []
+        self.quiet = False
 
     def resolve(self, path: tuple):
         """The object a pdlib path stands for, importing submodules as needed, or _MISSING."""
@@ -216,8 +237,62 @@ class _Reader(ast.NodeVisitor):
         return self.cache[path]
 
     def flag(self, exercise, node, text: str) -> None:
+        if self.quiet:
+            return
         line = getattr(node, "lineno", 1)
-        self.flags.append(Flag(exercise, f"cell {self.cell}, line {line} {text}", self.cell, line))
+        self.flags.append(Flag(exercise, f"{self.label}, line {line} {text}", self.cell, line))
+
+    def concern(self, node, construct: str, text: str) -> None:
+        """Send the notebook to review for ``construct`` at ``node``: ``text`` says why."""
+        if self.quiet or id(node) in self.allowed:
+            return
+        line = getattr(node, "lineno", 1)
+        if any((c.cell, c.line, c.construct) == (self.cell, line, construct) for c in self.concerns):
+            return
+        self.concerns.append(Concern(f"{self.label}, line {line} {text}", self.cell, line, construct))
+
+    def watch(self, node, path) -> None:
+        """Send to review a use of a reflective or process-level name, or of pdlib's internals."""
+        if not path or id(node) in self.allowed:
+            return
+        why = "" if id(node) in self.covered else review.watched_path(path)
+        shown = _subject(node, path)
+        if why:
+            head = next((".".join(path[:end]) for end in range(len(path), 0, -1)
+                         if all(isinstance(p, str) for p in path[:end])
+                         and review.watched_path(path[:end]) == why), _dotted(path))
+            if path[0] == "builtins" and len(path) > 1:
+                head = shown = str(path[1])
+            self.concern(node, head, f"uses {shown}, which {why}")
+            part = node
+            while isinstance(part, (ast.Attribute, ast.Subscript, ast.Call)):  # said once
+                part = part.func if isinstance(part, ast.Call) else part.value
+                self.covered.add(id(part))
+        if path[0] != "pdlib":
+            return
+        private = next((p for p in path if isinstance(p, str) and p.startswith("_")
+                        and not (p.startswith("__") and p.endswith("__"))), None)
+        if private:
+            self.concern(node, "private name of pdlib", f"uses {shown}, a private name of pdlib")
+        if path[:2] == ("pdlib", "exercises") or (len(path) > 2 and self.in_checks(path)):
+            self.concern(node, "pdlib's checks or grader",
+                         f"uses {shown} beyond the notebook's check calls")
+
+    def allow_check_call(self, node: ast.Call) -> None:
+        """Mark ``pdlib.checks.<exercise>(f)`` or ``pdlib.checks.choice("id", x)`` as the
+        notebook's own check call, which is not reviewed."""
+        path = self.path(node.func)
+        if not path or len(path) != 3 or path[:2] != ("pdlib", "checks"):
+            return
+        name = path[2]
+        question = _literal(node.args[0]) if node.args else _MISSING
+        own = name in checks.CATALOGUE or (name in ("choice", "number")
+                                           and question in checks.QUESTIONS)
+        if own and not node.keywords:
+            part = node.func
+            while isinstance(part, (ast.Attribute, ast.Name)):
+                self.allowed.add(id(part))
+                part = part.value if isinstance(part, ast.Attribute) else None
 
     def notebook_string(self, value: str) -> bool:
         return bool(_NOTEBOOK.search(value)) or any(p.search(value) for p in self.stems)
@@ -300,6 +375,7 @@ class _Reader(ast.NodeVisitor):
         """Flag a forbidden name, a source location or a check's data read at ``node``."""
         if not path:
             return
+        self.watch(node, path)
         verb = "calls" if id(node) in self.called else "uses"
         shown = _subject(node, path)
         for exercise, same in self.forbidden_as(path):
@@ -342,13 +418,74 @@ class _Reader(ast.NodeVisitor):
         elif name in _MUTATORS and owner:
             self.changes(callee.value, owner, f"calls {name} on")
 
+    def magic(self, node: ast.Call) -> bool:
+        """Read a call the input transformer wrote for a magic or a shell escape; True if done.
+
+        ``%time``/``%timeit`` are read as the code they run and ``%matplotlib <backend>`` as
+        nothing; every other magic and every shell escape is reviewed.
+        """
+        found = magic_call(node)
+        func = node.func
+        if found is None:
+            shell = isinstance(func, ast.Attribute) and func.attr in ("system", "getoutput") \
+                and isinstance(func.value, ast.Call) and getattr(func.value.func, "id", "") == "get_ipython"
+            if not shell:
+                return False
+            command = _literal(node.args[0]) if node.args else _MISSING
+            shown = f" ({command.strip()[:60]!r})" if isinstance(command, str) else ""
+            self.concern(node, "shell escape", f"runs a shell command{shown}, which the grader "
+                                               "cannot read")
+            for arg in node.args:
+                self.visit(arg)
+            return True
+        kind, name, args = found
+        embedded = self.embedded.get(id(node))
+        if isinstance(embedded, str):
+            self.concern(node, "could not be read", f"could not be read: {embedded}")
+        elif embedded is not None:
+            for tree in embedded:
+                self.visit(tree)
+        else:
+            magic = ("%%" if kind == "cell" else "%") + name
+            self.concern(node, magic, f"runs the magic {magic}, whose effect the grader cannot read")
+            for arg in node.args:
+                self.visit(arg)
+        return True
+
+    def by_name(self, node: ast.Call) -> None:
+        """Review ``getattr``/``setattr``/``delattr``, ``attrgetter``/``methodcaller`` with a
+        name that is not a literal string."""
+        func = self.path(node.func)
+        if not func:
+            return
+        if func[0] == "builtins" and len(func) == 2 and func[1] in _BY_NAME:
+            names = node.args[1:2]
+        elif func in (("operator", "attrgetter"), ("operator", "methodcaller")):
+            names = node.args if func[1] == "attrgetter" else node.args[:1]
+        else:
+            return
+        if not names or any(not isinstance(_literal(a), str) for a in names):
+            self.concern(node, func[1], f"calls {func[1]} with a name built at run time")
+
+    def import_path(self, node, parts: tuple) -> None:
+        """Review an import of a watched module or name, or of a module not installed here."""
+        self.watch(node, parts)
+        if parts and not _installed(parts[0]):
+            self.concern(node, "module not installed", f"imports {parts[0]}, which is not "
+                         "installed (a file the notebook wrote?)")
+
     def visit_Name(self, node: ast.Name) -> None:
+        if node.id in _SHELL_NAMES:
+            self.concern(node, node.id, f"uses {node.id}, which reaches the kernel's internals")
         if isinstance(node.ctx, ast.Load):
             self.check(node, self.lookup(node.id))
         else:
             self.bind(node.id, None)
 
     def visit_Attribute(self, node) -> None:
+        if isinstance(node, ast.Attribute) and node.attr in review.ATTRIBUTES:
+            self.concern(node, node.attr, f"uses the attribute {node.attr}, which leads to the "
+                                          "internals of frames, functions or classes")
         if isinstance(node.ctx, ast.Load):
             self.check(node, self.path(node))
         else:
@@ -358,15 +495,24 @@ class _Reader(ast.NodeVisitor):
     visit_Subscript = visit_Attribute
 
     def visit_Call(self, node: ast.Call) -> None:
+        if self.magic(node):
+            return
+        self.allow_check_call(node)
+        self.by_name(node)
         self.special_call(node)
         self.called.add(id(node.func))
         self.check(node, self.call_path(node))
         self.generic_visit(node)
 
     def visit_Constant(self, node) -> None:
-        """Strings, f-strings too (their holes as ``*``), that name an exercise notebook."""
+        """Strings, f-strings too (their holes as ``*``), that name an exercise notebook or an
+        internal attribute."""
         text = "".join(v.value if isinstance(getattr(v, "value", None), str) else "*"
                        for v in getattr(node, "values", [node]))
+        attribute = review.named_attribute(node.value) if isinstance(node, ast.Constant) \
+            and isinstance(node.value, str) else ""
+        if attribute:
+            self.concern(node, attribute, f"names the attribute {attribute} in a string")
         if self.notebook_string(text):
             self.flag(None, node, f"names an exercise notebook of the course ({text[:80]!r})")
         elif isinstance(node, ast.JoinedStr):
@@ -418,9 +564,11 @@ class _Reader(ast.NodeVisitor):
             if part is not None:
                 self.visit(part)
         self.bind(node.name, None)
+        if node.name in _SHELL_NAMES:
+            self.concern(node, node.name, f"defines {node.name}, a name of the kernel's shell")
         self.body_of(node)
         if len(self.scopes) == 1:
-            self.deferred.append((self.cell, node))
+            self.deferred.append((self.cell, self.label, self.quiet, node))
 
     visit_AsyncFunctionDef = visit_ClassDef = visit_FunctionDef
 
@@ -429,17 +577,23 @@ class _Reader(ast.NodeVisitor):
             parts = tuple(alias.name.split("."))
             self.bind(alias.asname or parts[0], parts if alias.asname else parts[:1])
             self.imported(node, parts, alias.asname)
+            self.import_path(node, parts)
 
     def visit_ImportFrom(self, node: ast.ImportFrom) -> None:
         module = tuple(node.module.split(".")) if node.module and not node.level else None
         for alias in node.names:
             if alias.name == "*":
                 self.star(node, module)
+                if module:
+                    self.import_path(node, module)
             elif module is None:
                 self.bind(alias.asname or alias.name, None)
             else:
                 self.bind(alias.asname or alias.name, module + (alias.name,))
                 self.imported(node, module + (alias.name,), alias.asname)
+                self.import_path(node, module + (alias.name,))
+            if alias.name in _SHELL_NAMES or alias.asname in _SHELL_NAMES:
+                self.concern(node, "get_ipython", "binds a name of the kernel's shell")
 
     def imported(self, node, parts: tuple, asname: str | None) -> None:
         shown = _dotted(parts) + (f" (as {asname})" if asname else "")
@@ -500,15 +654,29 @@ class _Reader(ast.NodeVisitor):
 
     visit_AsyncFor = visit_For
 
-    def read_cell(self, cell: int, source: str) -> None:
+    def read_cell(self, cell: int, source: str, count: int | None) -> None:
+        """Read one cell (index ``cell``, execution count ``count``) as IPython runs it."""
         self.cell, self.called = cell, set()
-        tree, magics = parse_cell(source)
-        for line, text in magics:
-            if self.notebook_string(text):
-                self.flag(None, types.SimpleNamespace(lineno=line), "names an exercise notebook of the "
-                          f"course in an IPython line ({text.strip()[:80]!r})")
-        if tree is None:
+        self.label = cell_label(count, source)
+        self.quiet = review.is_install_cell(source)  # its bindings count, nothing else of it
+        try:
+            self.read_tree(source)
+        finally:
+            self.quiet = False
+
+    def read_tree(self, source: str) -> None:
+        self.parsed = parsed = read_cell(source)
+        self.read.append(parsed)
+        self.embedded.update(parsed.embedded)
+        if parsed.tree is None:
+            self.concern(types.SimpleNamespace(lineno=parsed.error_line), "could not be read",
+                         f"could not be read as Python, even as IPython runs it ({parsed.error})")
             return
+        magic = automagic_name(parsed, set(self.scopes[0]))
+        if magic:
+            self.concern(parsed.tree, f"%{magic}", f"runs %{magic} as a magic (a one-line cell "
+                                                    f"that starts with its name)")
+        tree = parsed.tree
         try:
             self.visit(tree)
         except RecursionError:  # nested too deeply to walk recursively: every node, flatly
@@ -520,13 +688,16 @@ class _Reader(ast.NodeVisitor):
                     elif isinstance(node, (ast.Name, ast.Attribute, ast.Subscript, ast.Call)):
                         self.check(node, self.path(node))
 
-    def finish(self) -> list[Flag]:
-        """Read the notebook's functions and classes again with its final bindings; the flags."""
-        for cell, node in self.deferred:
-            self.cell, self.called = cell, set()
+    def finish(self) -> tuple[list[Flag], list[Concern]]:
+        """Read the notebook's functions and classes again with its final bindings; the flags
+        and the concerns."""
+        for cell, label, quiet, node in self.deferred:
+            self.cell, self.label, self.quiet, self.called = cell, label, quiet, set()
             with contextlib.suppress(RecursionError):
                 self.body_of(node)
-        return sorted(dict.fromkeys(self.flags), key=lambda f: (f.cell, f.line))
+        self.quiet = False
+        return (sorted(dict.fromkeys(self.flags), key=lambda f: (f.cell, f.line)),
+                sorted(self.concerns, key=lambda c: (c.cell, c.line)))
 
 
 def find_copying(cells: Sequence[str | tuple[int, str]], forbidden: dict[str, tuple[str, ...]],
@@ -566,8 +737,65 @@ def find_copying(cells: Sequence[str | tuple[int, str]], forbidden: dict[str, tu
     >>> find_copying(["x = 2 * np.sqrt(k * m)"], {"critical_damping": ("pdlib.model.critical_damping",)})
     []
     """
+    return examine(cells, forbidden, exercise_stems)[0]
+
+
+def find_review(cells: Sequence[str | tuple[int, str]],
+                exercise_stems: Iterable[str] = ()) -> list[Concern]:
+    """The constructs of a notebook that send it to review (see :mod:`pdlib.exercises.review`).
+
+    Parameters
+    ----------
+    cells : sequence of str, or of (int, str) pairs
+        As for :func:`find_copying`.
+    exercise_stems : iterable of str, optional
+        As for :func:`find_copying`.
+
+    Returns
+    -------
+    list of Concern
+        In the order of cells and lines; one per construct and line.
+
+    Examples
+    --------
+    >>> for c in find_review(["import sys", "def f():\\n    return sys._getframe(1).f_globals"]):
+    ...     print(c.reason)
+    In [2] (def f():), line 2 uses the attribute f_globals, which leads to the internals of \
+frames, functions or classes
+    In [2] (def f():), line 2 uses sys._getframe, which reads other frames
+    """
+    return examine(cells, {}, exercise_stems)[1]
+
+
+def examine(cells: Sequence[str | tuple[int, str]], forbidden: dict[str, tuple[str, ...]],
+            exercise_stems: Iterable[str] = ()) -> tuple[list[Flag], list[Concern]]:
+    """Both readings of a notebook at once: :func:`find_copying` and :func:`find_review`.
+
+    Each cell is named by the execution count it gets when the notebook runs from the top
+    (the code cells that are not blank, counted from 1) and its first line.
+
+    Returns
+    -------
+    flags : list of Flag
+    concerns : list of Concern
+    """
     reader = _Reader(forbidden, tuple(exercise_stems))
+    count = 0
     for position, cell in enumerate(cells):
         index, source = cell if isinstance(cell, tuple) else (position, cell)
-        reader.read_cell(index, source)
+        count += bool(source.strip())
+        reader.read_cell(index, source, count if source.strip() else None)
     return reader.finish()
+
+
+@functools.lru_cache(maxsize=None)
+def _installed(name: str) -> bool:
+    """Whether a top-level module ``name`` can be imported here without the current folder."""
+    if name in sys.modules or name in sys.builtin_module_names or name in sys.stdlib_module_names:
+        return True
+    here = os.path.abspath(os.getcwd())
+    paths = [p for p in sys.path if p and os.path.abspath(p) != here]
+    try:
+        return importlib.machinery.PathFinder.find_spec(name, paths) is not None
+    except (ImportError, ValueError):
+        return False
