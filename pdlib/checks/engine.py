@@ -36,7 +36,7 @@ CASE_TIMEOUT = 3.0
 #: Environment variable naming the file where outcomes are recorded (JSON lines).
 RESULTS_ENV = "PDLIB_CHECK_RESULTS"
 
-STATUSES = ("passed", "failed", "not attempted", "error", "flagged")
+STATUSES = ("passed", "failed", "not attempted", "error", "flagged", "review")
 
 #: The forms an answer may take, as every exercise's docstring states them (and the checks accept).
 RETURN_RULES = (

@@ -249,6 +249,7 @@ class _Reader(ast.NodeVisitor):
         line = getattr(node, "lineno", 1)
         if any((c.cell, c.line, c.construct) == (self.cell, line, construct) for c in self.concerns):
             return
+        text = text if len(text) <= 300 else text[:299] + "…"
         self.concerns.append(Concern(f"{self.label}, line {line} {text}", self.cell, line, construct))
 
     def watch(self, node, path) -> None:
@@ -256,7 +257,7 @@ class _Reader(ast.NodeVisitor):
         if not path or id(node) in self.allowed:
             return
         why = "" if id(node) in self.covered else review.watched_path(path)
-        shown = _subject(node, path)
+        shown = _dotted(path) if isinstance(node, (ast.Import, ast.ImportFrom)) else _subject(node, path)
         if why:
             head = next((".".join(path[:end]) for end in range(len(path), 0, -1)
                          if all(isinstance(p, str) for p in path[:end])

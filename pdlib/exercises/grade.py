@@ -10,7 +10,8 @@ then asks that kernel to call each exercise's function on the cases
 (:func:`pdlib.checks.running.reply_value`). Back here that file is read as untrusted data, the
 outcomes are judged against the references by :meth:`pdlib.checks.engine.Exercise.judge` and
 the answers by :meth:`pdlib.checks.questions.Question.judge`, the cells' sources are searched
-for copying (:mod:`pdlib.exercises.copying`), and points are given: a notebook's items are its
+for copying and for constructs that send the notebook to review (:mod:`pdlib.exercises.copying`,
+read as IPython runs them: :mod:`pdlib.exercises.review`), and points are given: a notebook's items are its
 exercises (in the catalogue's order), then its questions (:func:`items_of`). Nothing the
 notebook does in its kernel can change a verdict, only the values it returns.
 
@@ -275,13 +276,32 @@ def _judge_question(qid: str, text, run: dict) -> tuple[str, str]:
     return verdict.status, verdict.message
 
 
-def _scored(name: str, status: str, message: str, points: int, reasons: list[str]) -> ExerciseResult:
-    """The result of one exercise or question: a flag makes it ``flagged`` and worth 0 points."""
+#: Reasons for review written out in one item's message; the rest are counted.
+REVIEW_SHOWN = 20
+
+
+def _scored(name: str, status: str, message: str, points: int, reasons: list[str],
+            concerns: list[str] = ()) -> ExerciseResult:
+    """The result of one exercise or question.
+
+    A flag makes it ``flagged`` and worth 0 points; otherwise a reason for review (``concerns``)
+    makes it ``review``, scored as the check judged it. Either way the check's own verdict ends
+    the message.
+    """
+    earned = points if status == "passed" else 0
+    concerns = list(concerns)
+    shown = concerns[:REVIEW_SHOWN] + ([f"... and {len(concerns) - REVIEW_SHOWN} more"]
+                                       if len(concerns) > REVIEW_SHOWN else [])
     if reasons:
         message = (f"⚑ {name}: flagged as copied; 0 points until an instructor overrides it.\n"
-                   + "\n".join(reasons) + f"\nThe check's own verdict was: {status}\n{message}")
-        status = "flagged"
-    return ExerciseResult(status, message, points if status == "passed" else 0, points, reasons)
+                   + "\n".join(reasons + shown) + f"\nThe check's own verdict was: {status}\n{message}")
+        status, earned = "flagged", 0
+    elif concerns:
+        message = (f"⚠ {name}: listed for review; scored as the check judged it ({earned}/{points}) "
+                   f"until an instructor has read it.\n" + "\n".join(shown)
+                   + f"\nThe check's own verdict was: {status}\n{message}")
+        status = "review"
+    return ExerciseResult(status, message, earned, points, reasons, shown)
 
 
 def _points(name: str) -> int:
@@ -379,9 +399,13 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
         return result
     cases = {n: checks.CATALOGUE[n].cases(seed) for n in names}
     try:
-        flags = copying.find_copying(sorted(source.items()), copying.forbidden_names(names), sorted(_stems()))
-    except Exception as exc:  # never lose a grade to the copying check
-        flags, result.note = [], f"the copying check failed: {type(exc).__name__}: {exc}"
+        flags, concerns = copying.examine(sorted(source.items()), copying.forbidden_names(names),
+                                          sorted(_stems()))
+    except Exception as exc:  # never lose a grade to the copying check; have it read instead
+        flags, concerns = [], []
+        result.note = f"the copying check failed: {type(exc).__name__}: {exc}"
+        result.review.append(f"the source could not be read for copying ({type(exc).__name__})")
+    result.review += [c.reason for c in concerns]
     name = re.sub(r"[^\w.-]", "_", path.name).lstrip("-.") or "submission.ipynb"
     answers, executed, outcome, problem = _run_in_sandbox(
         name, raw, {n: [transfer.encode(c.args()) for c in cs] for n, cs in cases.items()},
@@ -407,7 +431,7 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
         else:
             status, message = _judge(n, cases[n], (answers or {}).get("answers", {}).get(n), run, source)
         reasons = [f.reason for f in flags if f.exercise in (n, None)]
-        result.exercises[n] = _scored(n, status, message, ex.points, reasons)
+        result.exercises[n] = _scored(n, status, message, ex.points, reasons, result.review)
     for qid in questions_of(notebook):
         question = questions.QUESTIONS[qid]
         if answers is None and outcome is not None and not stopped:
@@ -415,7 +439,8 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
         else:
             status, message = _judge_question(qid, (answers or {}).get("values", {}).get(qid), run)
         reasons = [f.reason for f in flags if f.exercise is None]
-        result.questions[qid] = _scored(qid, status, message, question.points, reasons)
+        result.questions[qid] = _scored(qid, status, message, question.points, reasons,
+                                        result.review)
     result.executed = executed or nbformat.writes(nb)
     result.seconds = time.perf_counter() - start
     return result

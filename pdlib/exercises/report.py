@@ -35,10 +35,11 @@ from .. import checks
 from ..checks import questions
 
 #: Symbols of the exercise statuses in the printed table.
-SYMBOLS = {"passed": "✔", "failed": "✘", "not attempted": "…", "error": "!", "flagged": "⚑"}
+SYMBOLS = {"passed": "✔", "failed": "✘", "not attempted": "…", "error": "!", "flagged": "⚑",
+           "review": "⚠"}
 
 #: Which status shows for a student when two copies of a notebook score the same.
-_RANK = {"passed": 4, "flagged": 3, "failed": 2, "not attempted": 1, "error": 0}
+_RANK = {"passed": 5, "review": 4, "flagged": 3, "failed": 2, "not attempted": 1, "error": 0}
 
 
 @dataclass
@@ -55,6 +56,9 @@ class ExerciseResult:
         Points earned (the exercise's points when passed, else 0) and that could be.
     flags : list of str
         Why the solution is flagged as copied; empty when it is not.
+    review : list of str
+        Why the notebook is listed for review (status ``review``: scored as judged, for an
+        instructor to read); empty when it is not.
     """
 
     status: str
@@ -62,17 +66,19 @@ class ExerciseResult:
     points: int = 0
     max_points: int = 1
     flags: list[str] = field(default_factory=list)
+    review: list[str] = field(default_factory=list)
 
     def __getitem__(self, key: str):
         """``result["status"]`` and the like: the fields by their names in the JSON report."""
-        if key not in ("status", "message", "points", "max_points", "flags"):
+        if key not in ("status", "message", "points", "max_points", "flags", "review"):
             raise KeyError(key)
         return getattr(self, key)
 
     def to_dict(self) -> dict:
         """The exercise as JSON-ready data."""
         return {"status": self.status, "message": self.message, "points": self.points,
-                "max_points": self.max_points, "flags": list(self.flags)}
+                "max_points": self.max_points, "flags": list(self.flags),
+                "review": list(self.review)}
 
 
 @dataclass
@@ -105,6 +111,9 @@ class NotebookResult:
     questions : dict
         Question id -> :class:`ExerciseResult`, for every checked question of its exercise
         notebook; in the JSON report beside ``exercises``, in the same shape.
+    review : list of str
+        Why the notebook is listed for review: each construct with its cell and line (see
+        :mod:`pdlib.exercises.review`); empty when nothing is.
     """
 
     path: str
@@ -117,6 +126,7 @@ class NotebookResult:
     exercises: dict[str, ExerciseResult] = field(default_factory=dict)
     executed: str = field(default="", repr=False)
     questions: dict[str, ExerciseResult] = field(default_factory=dict)
+    review: list[str] = field(default_factory=list)
 
     def items(self) -> dict[str, ExerciseResult]:
         """Every graded item: the exercises, then the questions."""
@@ -139,7 +149,8 @@ class NotebookResult:
                 "seconds": round(self.seconds, 3), "note": self.note, "points": self.points,
                 "max_points": self.max_points,
                 "exercises": {name: e.to_dict() for name, e in self.exercises.items()},
-                "questions": {name: e.to_dict() for name, e in self.questions.items()}}
+                "questions": {name: e.to_dict() for name, e in self.questions.items()},
+                "review": list(self.review)}
 
 
 @dataclass
@@ -198,6 +209,11 @@ class Report:
         return [{"path": nb.path, "student": nb.student, "exercise": name, "reason": reason}
                 for nb in self.notebooks for name, ex in nb.items().items() for reason in ex.flags]
 
+    def reviewed(self) -> list[dict[str, str]]:
+        """Every reason for review of the run: ``{"path", "student", "reason"}``."""
+        return [{"path": nb.path, "student": nb.student, "reason": reason}
+                for nb in self.notebooks for reason in nb.review]
+
     def summary(self) -> dict[str, int]:
         """How many exercises and questions, over all submissions, have each status."""
         return {s: sum(e.status == s for nb in self.notebooks for e in nb.items().values())
@@ -212,7 +228,8 @@ class Report:
         """The whole report as JSON-ready data."""
         return {"seed": self.seed, "sandbox": dict(self.sandbox),
                 "notebooks": [nb.to_dict() for nb in self.notebooks],
-                "students": self.students(), "flagged": self.flagged(), "summary": self.summary()}
+                "students": self.students(), "flagged": self.flagged(), "review": self.reviewed(),
+                "summary": self.summary()}
 
 
 def table(report: Report) -> str:
@@ -226,8 +243,8 @@ def table(report: Report) -> str:
     -------
     str
         One row per student (points, then each exercise's status symbol and points), then the
-        notebooks that did not run to the end, the flagged solutions, the counts, the seed and
-        the sandbox.
+        notebooks that did not run to the end, the flagged solutions, the constructs listed for
+        review, the counts, the seed and the sandbox.
     """
     names, best, students = report.exercise_names(), report.best(), report.students()
     width = max([len("student")] + [len(s) for s in best])
@@ -253,6 +270,10 @@ def table(report: Report) -> str:
         lines += ["", f"Flagged as copied ({len(flagged)}; 0 points until an instructor overrides them):"]
         lines += [f"  {_relative(f['path'], root)} [{f['student']}] {f['exercise']}: {f['reason']}"
                   for f in flagged]
+    reviewed = report.reviewed()
+    if reviewed:
+        lines += ["", f"Listed for review ({len(reviewed)}; scored as judged, for you to read):"]
+        lines += [f"  {_relative(r['path'], root)} [{r['student']}]: {r['reason']}" for r in reviewed]
     lines += ["", ", ".join(f"{v} {k}" for k, v in report.summary().items())
               + f" ({len(report.notebooks)} notebooks, {len(best)} students)",
               f"seed: {report.seed} (repeat this run with --seed {report.seed})",
@@ -276,13 +297,16 @@ def write_json(report: Report, path) -> None:
 def write_junit(report: Report, path) -> None:
     """Write a JUnit XML report: a test suite per notebook, a test case per exercise and question.
 
-    ``failed`` and ``flagged`` are failures, ``error`` errors and ``not attempted`` skipped.
+    ``failed`` and ``flagged`` are failures, ``error`` errors and ``not attempted`` skipped;
+    ``review`` is a failure when it earned less than its points (its reasons are in the message).
     """
     suites = ET.Element("testsuites", name="pdlib exercises")
     for nb in report.notebooks:
         ex = nb.items()
         suite = ET.SubElement(suites, "testsuite", name=nb.path, tests=str(len(ex)),
-                              failures=str(sum(e.status in ("failed", "flagged") for e in ex.values())),
+                              failures=str(sum(e.status in ("failed", "flagged") or (
+                                  e.status == "review" and e.points < e.max_points)
+                                  for e in ex.values())),
                               errors=str(sum(e.status == "error" for e in ex.values())),
                               skipped=str(sum(e.status == "not attempted" for e in ex.values())),
                               time=f"{nb.seconds:.3f}")
@@ -293,6 +317,8 @@ def write_junit(report: Report, path) -> None:
             case = ET.SubElement(suite, "testcase", classname=Path(nb.path).stem, name=name)
             tag = {"failed": "failure", "flagged": "failure", "error": "error",
                    "not attempted": "skipped"}.get(e.status)
+            if e.status == "review" and e.points < e.max_points:
+                tag = "failure"
             if tag:
                 first = e.message.splitlines()[0] if e.message else ""
                 ET.SubElement(case, tag, message=_xml_text(first)).text = _xml_text(e.message)
@@ -340,7 +366,7 @@ def feedback_header(nb: NotebookResult) -> str:
     esc = html.escape
     rows = "".join(
         f"<tr><td><code>{esc(name)}</code></td><td>{esc(SYMBOLS.get(e.status, '?'))} {esc(e.status)}</td>"
-        f"<td>{e.points}/{e.max_points}</td><td><pre>{esc(e.message)}</pre></td></tr>"
+        f"<td>{e.points}/{e.max_points}</td><td><pre>{esc(_cut(e.message, MESSAGE_CHARS))}</pre></td></tr>"
         for name, e in nb.items().items())
     note = f"<p>{esc(nb.status)}: {esc(nb.note)}</p>" if nb.note or nb.status != "completed" else ""
     return (f'<div class="pdlib-feedback" style="margin:1em;padding:1em;border:2px solid #888">'
@@ -350,12 +376,104 @@ def feedback_header(nb: NotebookResult) -> str:
             f"<th>points</th><th>message</th></tr>{rows}</table></div>")
 
 
+#: Characters of one output (a stream, a text or HTML result) shown on a feedback page.
+OUTPUT_CHARS = 20_000
+#: Outputs of one cell shown on a feedback page; the rest are counted.
+OUTPUTS_PER_CELL = 30
+#: Bytes of one image shown on a feedback page (base64 text).
+IMAGE_CHARS = 2 * 1024**2
+#: Characters of one item's message in a feedback page's header.
+MESSAGE_CHARS = 5_000
+_REMOTE = re.compile(r"^\s*(?:[a-z][a-z0-9+.-]*:)?//", re.I)
+
+
+def _cut(text: str, limit: int) -> str:
+    if len(text) <= limit:
+        return text
+    return text[:limit] + f"\n… ({len(text) - limit} more characters not shown)"
+
+
+def shown_notebook(node: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    """A copy of an executed notebook with its long outputs cut, for a feedback page.
+
+    A stream or text output keeps its first :data:`OUTPUT_CHARS` characters, a cell its first
+    :data:`OUTPUTS_PER_CELL` outputs, an image up to :data:`IMAGE_CHARS`; what is cut is said.
+    """
+    node = nbformat.from_dict(json.loads(json.dumps(node)))
+    for cell in node.cells:
+        outputs = cell.get("outputs") if cell.get("cell_type") == "code" else None
+        if not outputs:
+            continue
+        if len(outputs) > OUTPUTS_PER_CELL:
+            more = len(outputs) - OUTPUTS_PER_CELL
+            del outputs[OUTPUTS_PER_CELL:]
+            outputs.append(nbformat.v4.new_output(
+                "stream", name="stdout", text=f"… ({more} more outputs not shown)\n"))
+        for out in outputs:
+            if out.get("output_type") == "stream":
+                out["text"] = _cut("".join(out.get("text", "")), OUTPUT_CHARS)
+            elif out.get("output_type") == "error":
+                out["traceback"] = [_cut(line, OUTPUT_CHARS) for line in out.get("traceback", [])[-50:]]
+            data = out.get("data")
+            if not isinstance(data, dict):
+                continue
+            for mime in list(data):
+                value = data[mime] if isinstance(data[mime], str) else "".join(data[mime]) \
+                    if isinstance(data[mime], list) else json.dumps(data[mime])
+                if mime.startswith("image/") and len(value) > IMAGE_CHARS:
+                    del data[mime]
+                    data.setdefault("text/plain", f"(an image of {len(value)} bytes, not shown)")
+                elif mime == "text/html" and len(value) > OUTPUT_CHARS:
+                    del data[mime]  # cut HTML would be broken markup: its text stands for it
+                elif not mime.startswith("image/") and len(value) > OUTPUT_CHARS:
+                    data[mime] = _cut(value, OUTPUT_CHARS)
+    return node
+
+
+def offline_page(page: str) -> str:
+    """``page`` with nothing left that a browser would fetch from elsewhere.
+
+    nbconvert's page loads require.js, MathJax and mermaid from a CDN; every ``<script>`` goes
+    (a feedback page needs none, and math stays as TeX), as does every stylesheet or frame from
+    another address. A link to another address keeps its text, and shows the address in its
+    ``title``; any other ``src`` or ``href`` to one is dropped.
+    """
+    from bs4 import BeautifulSoup, Comment  # nbconvert's own dependency
+
+    soup = BeautifulSoup(page, "html.parser")
+    for tag in soup.find_all(["script", "iframe", "object", "embed", "base"]):
+        tag.decompose()
+    for comment in soup.find_all(string=lambda text: isinstance(text, Comment)):
+        comment.extract()
+    for tag in soup.find_all(True):
+        for attr in [a for a in tag.attrs if a.lower() in ("src", "href", "srcset", "action",
+                                                             "poster", "data", "formaction")]:
+            value = tag.attrs[attr]
+            value = " ".join(value) if isinstance(value, list) else str(value)
+            if _REMOTE.match(value) or attr.lower() == "srcset":
+                if tag.name == "link":
+                    tag.decompose()
+                    break
+                if tag.name == "a" and attr.lower() == "href":
+                    tag["title"] = value
+                del tag.attrs[attr]
+    for style in soup.find_all("style"):
+        text = style.string or ""
+        if re.search(r"url\(\s*['\"]?\s*(?:[a-z]+:)?//|@import", text, re.I):
+            style.string = re.sub(r"@import[^;]*;", "",
+                                  re.sub(r"url\(\s*['\"]?\s*(?:[a-z]+:)?//[^)]*\)", "none",
+                                         text, flags=re.I), flags=re.I)
+    return str(soup)
+
+
 def write_feedback(report: Report, folder) -> list[Path]:
     """Write, per submission, ``folder/<student>/<notebook>.ipynb`` and ``.html``.
 
     The notebook is the submission as it ran, with its outputs; the HTML page (nbconvert) shows
-    it under a header with each exercise's status, points and message. A student's second copy
-    of a notebook gets ``-2`` after its name. Returns the paths written.
+    it, its long outputs cut (:func:`shown_notebook`), under a header with each exercise's
+    status, points and message. The page works offline: nothing in it loads from another
+    address (:func:`offline_page`), and math shows as TeX. A student's second copy of a
+    notebook gets ``-2`` after its name. Returns the paths written.
     """
     from nbconvert import HTMLExporter  # slow to import; only needed here
 
@@ -381,13 +499,13 @@ def write_feedback(report: Report, folder) -> list[Path]:
             (target / f"{name}.ipynb").write_text(nb.executed, encoding="utf-8")
             written.append(target / f"{name}.ipynb")
         try:
-            body, _ = exporter.from_notebook_node(node)
+            body, _ = exporter.from_notebook_node(shown_notebook(node))
         except Exception as exc:
             body = (f"<html><body><p>The notebook could not be shown: "
                     f"{html.escape(type(exc).__name__)}</p></body></html>")
         match = re.search(r"<body[^>]*>", body)
         at = match.end() if match else 0
-        page = body[:at] + feedback_header(nb) + body[at:]
+        page = offline_page(body[:at] + feedback_header(nb) + body[at:])
         (target / f"{name}.html").write_text(page, encoding="utf-8")
         written.append(target / f"{name}.html")
     return written
