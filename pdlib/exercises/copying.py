@@ -10,16 +10,20 @@ grader's own process (nothing of the submission runs) and returns a :class:`Flag
   (``pdlib.steady_state is pdlib.model.steady_state``); a name that does not resolve is
   compared as a string. Simple assignments, ``getattr`` and ``vars``, ``sys.modules``,
   ``importlib.import_module`` and ``__import__`` with literal names are followed; names built
-  at run time and ``exec`` of strings are not;
+  at run time and ``exec`` of strings are not (they are sent to review);
 - a reference to the course's sources: a string naming an exercise notebook, ``__file__`` and
   the like of a pdlib module, ``inspect.getsource`` and its relatives on a pdlib object;
 - a change to pdlib, to :mod:`pdlib.checks` in particular (assignment, deletion, ``setattr``,
   mutating method, ``mock.patch``), or a read of a check's ``reference``, ``mistakes`` or
   ``cases``. Calling a check (``pdlib.checks.steady_state(steady_state)``) is never flagged.
 
-Cells that do not parse are skipped (the grader reports them itself). IPython magics, shell
-and help lines (``%``, ``!``, ``x = !ls``, ``name?``) become ``pass`` before parsing, so that
-line numbers stay those of the cell.
+Each cell is read as IPython runs it (:func:`pdlib.exercises.cells.read_cell`: magics, shell
+escapes and autocall lines become the calls they run, line numbers stay those of the cell).
+The same walk collects the constructs that send a notebook to review instead
+(:class:`~pdlib.exercises.review.Concern`, see :mod:`pdlib.exercises.review`): names built at run
+time, frames, magics, process control, pdlib's internals, and cells that do not parse even so.
+:func:`examine` gives both; :func:`find_copying` and :func:`find_review` one each. Every reason
+starts with the cell as the student sees it, ``In [n] (first line)``, and the line.
 """
 
 from __future__ import annotations
@@ -56,8 +60,9 @@ class Flag:
         The exercise whose forbidden name is used, or None when the sign applies to every
         exercise of the notebook (the course's sources read, pdlib or its checks changed).
     reason : str
-        One plain sentence that starts with the cell and the line, e.g. ``"cell 4, line 3 calls
-        pdlib.model.steady_state (as s), the reference of steady_state"``.
+        One plain sentence that starts with the cell as the student sees it and the line, e.g.
+        ``"In [4] (def steady_state(m, k, b, x_d, v_d):), line 3 calls pdlib.model.steady_state
+        (as s), the reference of steady_state"``.
     cell : int
         Index of the cell in the notebook (see :func:`find_copying`).
     line : int
