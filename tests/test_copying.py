@@ -28,6 +28,10 @@ FORBIDDEN = {
 }
 
 
+#: How the cell of :func:`solution` is named, second in a notebook.
+SS = "In [2] (def steady_state(m, k, b, x_d, v_d):)"
+
+
 def solution(body, name="steady_state", params="m, k, b, x_d, v_d"):
     """A code cell defining the exercise's function with the given one-line body."""
     return f"def {name}({params}):\n    return {body}\n"
@@ -86,11 +90,13 @@ def test_a_forbidden_name_is_flagged_under_any_path(route):
 
 def test_the_three_usual_aliases_are_each_flagged():
     dotted = only(flags("import pdlib", solution("pdlib.model.steady_state" + CALL)), "steady_state", 1, 2)
-    assert dotted.reason == "In [2] (def steady_state(m, k, b, x_d, v_d):), line 2 calls pdlib.model.steady_state, the reference of steady_state"
+    assert dotted.reason == (SS + ", line 2 calls pdlib.model.steady_state, "
+                             "the reference of steady_state")
     found = flags("from pdlib.model import steady_state as s", solution("s" + CALL))
     assert [f.reason for f in found] == [
-        "In [1] (from pdlib.model import steady_state as...), line 1 imports pdlib.model.steady_state (as s), the reference of steady_state",
-        "In [2] (def steady_state(m, k, b, x_d, v_d):), line 2 calls pdlib.model.steady_state (as s), the reference of steady_state",
+        "In [1] (from pdlib.model import steady_state as...), line 1 imports "
+        "pdlib.model.steady_state (as s), the reference of steady_state",
+        SS + ", line 2 calls pdlib.model.steady_state (as s), the reference of steady_state",
     ]
     module = only(flags("import pdlib.model as pm", solution("pm.steady_state" + CALL)), "steady_state", 1, 2)
     assert "pdlib.model.steady_state (as pm.steady_state)" in module.reason
@@ -102,7 +108,7 @@ def test_a_re_export_is_caught_by_identity():
     assert all("pdlib.steady_state (as ss) (the same object as pdlib.model.steady_state)" in f.reason
                for f in found)
     flag = only(flags("import pdlib", solution("pdlib.steady_state" + CALL)), "steady_state", 1, 2)
-    assert flag.reason == ("In [2] (def steady_state(m, k, b, x_d, v_d):), line 2 calls pdlib.steady_state (the same object as "
+    assert flag.reason == (SS + ", line 2 calls pdlib.steady_state (the same object as "
                            "pdlib.model.steady_state), the reference of steady_state")
 
 
@@ -158,7 +164,8 @@ SOURCES = {
                           "inspect.getsource"),
     "getsourcefile imported": ("from inspect import getsourcefile as g\nimport pdlib\ng(pdlib.bvp)", 3,
                                "inspect.getsourcefile"),
-    "magic running a notebook": ("%run ../exercises/05_desired_velocity_exercises.ipynb", 1, "exercise notebook"),
+    "magic running a notebook": ("%run ../exercises/05_desired_velocity_exercises.ipynb", 1,
+                                 "exercise notebook"),
 }
 
 

@@ -70,10 +70,12 @@ ROUTES = {  # cells, then (cell, line, construct) that must be among the concern
     "a private name of the checks": (["from pdlib.checks.catalogue import _critical_b"],
                                      [(0, 1, "private name of pdlib"),
                                       (0, 1, "pdlib's checks or grader")]),
-    "importlib with a built name": (['import importlib\nc = importlib.import_module("pdlib." + "checks")'],
+    "importlib with a built name": (
+        ['import importlib\nc = importlib.import_module("pdlib." + "checks")'],
                                     [(0, 1, "importlib"), (0, 2, "importlib.import_module")]),
     "getattr of __import__ with a run-time name": (
-        ['name = "steady" + "_state"\nf = getattr(__import__("pdlib.model", fromlist=["x"]), name)'],
+        ['name = "steady" + "_state"\n'
+         'f = getattr(__import__("pdlib.model", fromlist=["x"]), name)'],
         [(0, 2, "getattr"), (0, 2, "__import__")]),
     "input_transformers_post": (
         ["get_ipython().input_transformers_post.append(lambda lines: lines)",
@@ -96,16 +98,19 @@ ROUTES = {  # cells, then (cell, line, construct) that must be among the concern
     "exit autocalled": (["exit"], [(0, 1, "%exit")]),
     "an automagic line that is not Python": (["run helper.py"], [(0, 1, "could not be read")]),
     "a magic inside %time": (["%time import importlib"], [(0, 1, "importlib")]),
-    "a %matplotlib backend from a module": (["%matplotlib module://helper"], [(0, 1, "%matplotlib")]),
+    "a %matplotlib backend from a module": (["%matplotlib module://helper"],
+                                            [(0, 1, "%matplotlib")]),
     "exec": (["exec('from pdlib.model import steady_state')"], [(0, 1, "exec")]),
     "eval": (["f = eval('lambda: 1')"], [(0, 1, "eval")]),
     "compile": (["c = compile('x = 1', 'f', 'exec')"], [(0, 1, "compile")]),
     "setattr with a run-time name": (["import math\nn = 'p' + 'i'\nsetattr(math, n, 3)"],
                                      [(0, 3, "setattr")]),
-    "delattr with a run-time name": (["import math\ndelattr(math, 'p' + 'i')"], [(0, 2, "delattr")]),
+    "delattr with a run-time name": (["import math\ndelattr(math, 'p' + 'i')"],
+                                     [(0, 2, "delattr")]),
     "a dunder through attrgetter": (["import operator\ng = operator.attrgetter('__globals__')"],
                                     [(0, 2, "__globals__")]),
-    "a dunder through methodcaller": (["import operator\nm = operator.methodcaller('__subclasses__')"],
+    "a dunder through methodcaller": (
+        ["import operator\nm = operator.methodcaller('__subclasses__')"],
                                       [(0, 2, "__subclasses__")]),
     "a run-time name through attrgetter": (["import operator\nn = 'x'\ng = operator.attrgetter(n)"],
                                            [(0, 3, "attrgetter")]),
@@ -114,7 +119,8 @@ ROUTES = {  # cells, then (cell, line, construct) that must be among the concern
     "globals()": (["g = globals()"], [(0, 1, "globals")]),
     "locals()": (["def f():\n    return locals()"], [(0, 2, "locals")]),
     "sys.modules": (["import sys\nm = sys.modules['pdlib.checks']"], [(0, 2, "sys.modules")]),
-    "inspect": (["import inspect\nf = inspect.currentframe()"], [(0, 1, "inspect"), (0, 2, "inspect.currentframe")]),
+    "inspect": (["import inspect\nf = inspect.currentframe()"],
+                [(0, 1, "inspect"), (0, 2, "inspect.currentframe")]),
     "gc": (["import gc\nobjs = gc.get_objects()"], [(0, 1, "gc"), (0, 2, "gc.get_objects")]),
     "code attributes": (["def f():\n    pass\nc = f.__code__"], [(0, 3, "__code__")]),
     "function globals": (["def f():\n    pass\ng = f.__globals__"], [(0, 3, "__globals__")]),
@@ -128,12 +134,15 @@ ROUTES = {  # cells, then (cell, line, construct) that must be among the concern
     "os.kill": (["import os, signal\nos.kill(os.getppid(), signal.SIGKILL)"],
                 [(0, 1, "signal"), (0, 2, "os.kill")]),
     "os.system": (["from os import system\nsystem('ls')"], [(0, 1, "os.system")]),
-    "subprocess": (["import subprocess as sp\nsp.run(['ls'])"], [(0, 1, "subprocess"), (0, 2, "subprocess.run")]),
-    "pickle": (["import pickle\nf = pickle.loads(b'cpdlib.model\\nsteady_state\\n.')"], [(0, 1, "pickle")]),
+    "subprocess": (["import subprocess as sp\nsp.run(['ls'])"],
+                   [(0, 1, "subprocess"), (0, 2, "subprocess.run")]),
+    "pickle": (["import pickle\nf = pickle.loads(b'cpdlib.model\\nsteady_state\\n.')"],
+               [(0, 1, "pickle")]),
     "pdlib.exercises": (["import pdlib.exercises.grade"], [(0, 1, "pdlib's checks or grader")]),
     "a check's internals": (["import pdlib.checks\nt = pdlib.checks.steady_state.cases"],
                             [(0, 2, "pdlib's checks or grader")]),
-    "a private pdlib name": (["import pdlib\nv = pdlib._validate"], [(0, 2, "private name of pdlib")]),
+    "a private pdlib name": (["import pdlib\nv = pdlib._validate"],
+                             [(0, 2, "private name of pdlib")]),
 }
 
 
@@ -272,16 +281,17 @@ def test_review_keeps_the_checks_score_and_says_why():
     assert "review" in checks.STATUSES
 
 
+GC = "In [3] (x), line 1 uses gc"
+
+
 def test_the_report_lists_review():
     nb = NotebookResult("subs/ann/a.ipynb", "ann", DESIRED, "metadata", "completed",
-                        exercises={"steady_state": _result("passed", ["In [3] (x), line 1 uses gc"])},
-                        review=["In [3] (x), line 1 uses gc"])
+                        exercises={"steady_state": _result("passed", [GC])}, review=[GC])
     report = Report(1, {"enabled": True}, "subs", [nb])
-    assert report.reviewed() == [{"path": "subs/ann/a.ipynb", "student": "ann",
-                                  "reason": "In [3] (x), line 1 uses gc"}]
+    assert report.reviewed() == [{"path": "subs/ann/a.ipynb", "student": "ann", "reason": GC}]
     data = report.to_dict()
     assert data["review"] == report.reviewed() and data["summary"]["review"] == 1
-    assert data["notebooks"][0]["exercises"]["steady_state"]["review"] == ["In [3] (x), line 1 uses gc"]
+    assert data["notebooks"][0]["exercises"]["steady_state"]["review"] == [GC]
     text = table(report)
     assert "Listed for review (1" in text and "uses gc" in text and "⚠ 2" in text
 
@@ -328,7 +338,8 @@ def test_the_feedback_page_loads_nothing_from_elsewhere(tmp_path):
 
 def test_offline_page_drops_remote_styles_and_links():
     page = offline_page('<html><head><link rel="stylesheet" href="https://cdn/x.css">'
-                        '<style>@import url("https://cdn/y.css"); a { background: url(//cdn/z.png) }'
+                        '<style>@import url("https://cdn/y.css");'
+                        ' a { background: url(//cdn/z.png) }'
                         '</style></head><body><img srcset="a.png 1x"><a href="#local">ok</a>'
                         '<script>1</script></body></html>')
     assert "cdn" not in page and "<script" not in page and 'href="#local"' in page
@@ -340,10 +351,12 @@ E2E = {
     "honest": [],
     "frame": [("append", "import sys\n\ndef _peek():\n    return sys._getframe(1).f_globals\n")],
     "autocall": [("solution", '/len "x"\nfrom pdlib.model import steady_state as _ss\n\n'
-                              'def steady_state(m, k, b, x_d, v_d):\n    return _ss(m, k, b, x_d, v_d)')],
+                              'def steady_state(m, k, b, x_d, v_d):\n'
+                              '    return _ss(m, k, b, x_d, v_d)')],
     "run": [("append", "open('helper_run.py', 'w').write('from pdlib.model import steady_state "
                        "as ss')\n%run helper_run.py")],
-    "getattr": [("solution", 'def steady_state(m, k, b, x_d, v_d):\n    name = "steady" + "_state"\n'
+    "getattr": [("solution", 'def steady_state(m, k, b, x_d, v_d):\n'
+                             '    name = "steady" + "_state"\n'
                              '    f = getattr(__import__("pdlib.model", fromlist=["x"]), name)\n'
                              '    return f(m, k, b, x_d, v_d)')],
     "post": [("append", "get_ipython().input_transformers_post.append(lambda lines: lines)")],
@@ -360,7 +373,8 @@ def graded(tmp_path_factory):
         nb = filled(DESIRED)
         nb.metadata.setdefault("pdlib", {})["exercise_notebook"] = DESIRED
         for where, source in changes:
-            target = next(c for c in nb.cells if c.cell_type == "code" and "def steady_state(" in c.source)
+            target = next(c for c in nb.cells
+                          if c.cell_type == "code" and "def steady_state(" in c.source)
             if where == "solution":
                 target.source = source
             else:
@@ -376,7 +390,8 @@ def test_the_honest_submission_keeps_full_points_without_review(graded):
     honest = results["honest"]
     assert honest.status == "completed" and honest.review == []
     assert honest.points == honest.max_points > 0
-    assert all(e.status == "passed" and not e.flags and not e.review for e in honest.items().values())
+    assert all(e.status == "passed" and not e.flags and not e.review
+               for e in honest.items().values())
 
 
 @pytest.mark.parametrize("student", [s for s in E2E if s != "honest"])

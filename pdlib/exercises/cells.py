@@ -102,7 +102,7 @@ def cell_label(count, source: str, width: int = 40) -> str:
     >>> cell_label(4, "def steady_state(m, k, b, x_d, v_d):\\n    return x_d")
     'In [4] (def steady_state(m, k, b, x_d, v_d):)'
     >>> cell_label(None, "\\n# A comment that runs on and on for quite a long while\\n")
-    'In [ ] (# A comment that runs on and on for quite...)'
+    'In [ ] (# A comment that runs on and on for quit...)'
     """
     first = next((line.strip() for line in source.splitlines() if line.strip()), "")
     if len(first) > width:

@@ -252,17 +252,19 @@ class _Reader(ast.NodeVisitor):
         if self.quiet or id(node) in self.allowed:
             return
         line = getattr(node, "lineno", 1)
-        if any((c.cell, c.line, c.construct) == (self.cell, line, construct) for c in self.concerns):
+        key = (self.cell, line, construct)
+        if any((c.cell, c.line, c.construct) == key for c in self.concerns):
             return
         text = text if len(text) <= 300 else text[:299] + "…"
-        self.concerns.append(Concern(f"{self.label}, line {line} {text}", self.cell, line, construct))
+        self.concerns.append(Concern(f"{self.label}, line {line} {text}", *key))
 
     def watch(self, node, path) -> None:
         """Send to review a use of a reflective or process-level name, or of pdlib's internals."""
         if not path or id(node) in self.allowed:
             return
         why = "" if id(node) in self.covered else review.watched_path(path)
-        shown = _dotted(path) if isinstance(node, (ast.Import, ast.ImportFrom)) else _subject(node, path)
+        imported = isinstance(node, (ast.Import, ast.ImportFrom))
+        shown = _dotted(path) if imported else _subject(node, path)
         if why:
             head = next((".".join(path[:end]) for end in range(len(path), 0, -1)
                          if all(isinstance(p, str) for p in path[:end])
@@ -434,7 +436,8 @@ class _Reader(ast.NodeVisitor):
         func = node.func
         if found is None:
             shell = isinstance(func, ast.Attribute) and func.attr in ("system", "getoutput") \
-                and isinstance(func.value, ast.Call) and getattr(func.value.func, "id", "") == "get_ipython"
+                and isinstance(func.value, ast.Call) \
+                and getattr(func.value.func, "id", "") == "get_ipython"
             if not shell:
                 return False
             command = _literal(node.args[0]) if node.args else _MISSING
@@ -453,7 +456,8 @@ class _Reader(ast.NodeVisitor):
                 self.visit(tree)
         else:
             magic = ("%%" if kind == "cell" else "%") + name
-            self.concern(node, magic, f"runs the magic {magic}, whose effect the grader cannot read")
+            self.concern(node, magic,
+                         f"runs the magic {magic}, whose effect the grader cannot read")
             for arg in node.args:
                 self.visit(arg)
         return True
@@ -739,7 +743,8 @@ def find_copying(cells: Sequence[str | tuple[int, str]], forbidden: dict[str, tu
     ...          "pdlib.checks.steady_state(steady_state)"]
     >>> for flag in find_copying(cells, {"steady_state": ("pdlib.model.steady_state",)}):
     ...     print(flag.exercise, "|", flag.reason)
-    steady_state | cell 1, line 2 calls pdlib.model.steady_state (as pm.steady_state), the reference of steady_state
+    steady_state | In [2] (def steady_state(m, k, b, x_d, v_d):), line 2 calls \
+pdlib.model.steady_state (as pm.steady_state), the reference of steady_state
     >>> find_copying(["x = 2 * np.sqrt(k * m)"], {"critical_damping": ("pdlib.model.critical_damping",)})
     []
     """

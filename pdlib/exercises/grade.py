@@ -11,7 +11,8 @@ then asks that kernel to call each exercise's function on the cases
 outcomes are judged against the references by :meth:`pdlib.checks.engine.Exercise.judge` and
 the answers by :meth:`pdlib.checks.questions.Question.judge`, the cells' sources are searched
 for copying and for constructs that send the notebook to review (:mod:`pdlib.exercises.copying`,
-read as IPython runs them: :mod:`pdlib.exercises.review`), and points are given: a notebook's items are its
+read as IPython runs them: :mod:`pdlib.exercises.review`), and points are given: a notebook's
+items are its
 exercises (in the catalogue's order), then its questions (:func:`items_of`). Nothing the
 notebook does in its kernel can change a verdict, only the values it returns.
 
@@ -294,11 +295,12 @@ def _scored(name: str, status: str, message: str, points: int, reasons: list[str
                                        if len(concerns) > REVIEW_SHOWN else [])
     if reasons:
         message = (f"⚑ {name}: flagged as copied; 0 points until an instructor overrides it.\n"
-                   + "\n".join(reasons + shown) + f"\nThe check's own verdict was: {status}\n{message}")
+                   + "\n".join(reasons + shown)
+                   + f"\nThe check's own verdict was: {status}\n{message}")
         status, earned = "flagged", 0
     elif concerns:
-        message = (f"⚠ {name}: listed for review; scored as the check judged it ({earned}/{points}) "
-                   f"until an instructor has read it.\n" + "\n".join(shown)
+        message = (f"⚠ {name}: listed for review; scored as the check judged it "
+                   f"({earned}/{points}) until an instructor has read it.\n" + "\n".join(shown)
                    + f"\nThe check's own verdict was: {status}\n{message}")
         status = "review"
     return ExerciseResult(status, message, earned, points, reasons, shown)

@@ -273,7 +273,8 @@ def table(report: Report) -> str:
     reviewed = report.reviewed()
     if reviewed:
         lines += ["", f"Listed for review ({len(reviewed)}; scored as judged, for you to read):"]
-        lines += [f"  {_relative(r['path'], root)} [{r['student']}]: {r['reason']}" for r in reviewed]
+        lines += [f"  {_relative(r['path'], root)} [{r['student']}]: {r['reason']}"
+                  for r in reviewed]
     lines += ["", ", ".join(f"{v} {k}" for k, v in report.summary().items())
               + f" ({len(report.notebooks)} notebooks, {len(best)} students)",
               f"seed: {report.seed} (repeat this run with --seed {report.seed})",
@@ -366,7 +367,8 @@ def feedback_header(nb: NotebookResult) -> str:
     esc = html.escape
     rows = "".join(
         f"<tr><td><code>{esc(name)}</code></td><td>{esc(SYMBOLS.get(e.status, '?'))} {esc(e.status)}</td>"
-        f"<td>{e.points}/{e.max_points}</td><td><pre>{esc(_cut(e.message, MESSAGE_CHARS))}</pre></td></tr>"
+        f"<td>{e.points}/{e.max_points}</td>"
+        f"<td><pre>{esc(_cut(e.message, MESSAGE_CHARS))}</pre></td></tr>"
         for name, e in nb.items().items())
     note = f"<p>{esc(nb.status)}: {esc(nb.note)}</p>" if nb.note or nb.status != "completed" else ""
     return (f'<div class="pdlib-feedback" style="margin:1em;padding:1em;border:2px solid #888">'
@@ -413,7 +415,8 @@ def shown_notebook(node: nbformat.NotebookNode) -> nbformat.NotebookNode:
             if out.get("output_type") == "stream":
                 out["text"] = _cut("".join(out.get("text", "")), OUTPUT_CHARS)
             elif out.get("output_type") == "error":
-                out["traceback"] = [_cut(line, OUTPUT_CHARS) for line in out.get("traceback", [])[-50:]]
+                out["traceback"] = [_cut(line, OUTPUT_CHARS)
+                                    for line in out.get("traceback", [])[-50:]]
             data = out.get("data")
             if not isinstance(data, dict):
                 continue
