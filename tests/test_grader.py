@@ -172,7 +172,7 @@ def test_grader_reports_each_kind_of_submission(graded):
     assert _statuses(by["looping"]) == {"steady_state": "error", "pd_force": "error"}
     assert "timed out" in by["looping"]["exercises"]["pd_force"]["message"]
     summary = data["summary"]
-    assert set(summary) == {"passed", "failed", "not attempted", "error", "flagged"}
+    assert set(summary) == {"passed", "failed", "not attempted", "error", "flagged", "review"}
     assert summary == {s: sum(e["status"] == s for n in data["notebooks"]
                               for e in [*n["exercises"].values(), *n["questions"].values()])
                        for s in summary}
@@ -196,16 +196,17 @@ def test_every_submission_appears_even_an_unreadable_one(graded):
 
 def test_the_report_has_the_documented_shape(graded):
     data = graded["data"]
-    assert set(data) == {"seed", "sandbox", "notebooks", "students", "flagged", "summary"}
+    assert set(data) == {"seed", "sandbox", "notebooks", "students", "flagged", "review",
+                         "summary"}
     assert data["seed"] == SEED and data["sandbox"]["enabled"] is True
     for n in data["notebooks"]:
         assert set(n) == {"path", "student", "notebook", "matched_by", "status", "seconds", "note",
-                          "points", "max_points", "exercises", "questions"}
+                          "points", "max_points", "exercises", "questions", "review"}
         items = [*n["exercises"].values(), *n["questions"].values()]
         assert n["points"] == sum(e["points"] for e in items)
         assert n["max_points"] == sum(e["max_points"] for e in items)
         for e in items:
-            assert set(e) == {"status", "message", "points", "max_points", "flags"}
+            assert set(e) == {"status", "message", "points", "max_points", "flags", "review"}
             assert e["status"] in checks.STATUSES and isinstance(e["flags"], list)
     for flag in data["flagged"]:
         assert set(flag) == {"path", "student", "exercise", "reason"}
@@ -697,7 +698,7 @@ def test_questions_are_graded_beside_the_exercises(asked):
     assert list(by["right"]["exercises"]) == ["steady_state", "pd_force"]
     assert by["right"]["points"] == by["right"]["max_points"] == DESIRED_POINTS
     for entry in by["right"]["questions"].values():
-        assert set(entry) == {"status", "message", "points", "max_points", "flags"}
+        assert set(entry) == {"status", "message", "points", "max_points", "flags", "review"}
         assert entry["points"] == entry["max_points"] == 1 and entry["message"].startswith("✔")
 
 
