@@ -398,9 +398,13 @@ def test_the_honest_submission_keeps_full_points_without_review(graded):
 def test_each_route_ends_review_or_flagged_in_the_grader(graded, student):
     results, report = graded
     nb = results[student]
-    statuses = {e.status for e in nb.items().values()}
-    assert statuses <= {"review", "flagged"}, (student, statuses, nb.note)
-    assert nb.review or any(e.flags for e in nb.items().values())
+    assert nb.status == "completed", nb.note
+    assert nb.exercises["steady_state"].status in ("review", "flagged"), nb.exercises
+    if nb.review:  # every item of the notebook is listed, each scored as judged
+        assert {e.status for e in nb.items().values()} <= {"review", "flagged"}
+        assert all(e.review == nb.review for e in nb.items().values() if e.status == "review")
+    else:
+        assert nb.exercises["steady_state"].flags and nb.exercises["steady_state"].points == 0
     listed = [r for r in report.reviewed() if r["student"] == student]
     assert [r["reason"] for r in listed] == nb.review
     assert all(r["reason"].startswith("In [") for r in listed)
