@@ -240,6 +240,40 @@ def test_the_install_cell_still_binds_its_names():
     assert [(f.cell, f.line) for f in found] == [(1, 1)]
 
 
+def test_code_beyond_what_the_grader_reads_is_reviewed():
+    from pdlib.exercises.copying import READ_CHARS
+
+    long = "x = 1\n" * (READ_CHARS // 6 - 10)  # just within, with the first cell
+    found = find_review(["import numpy", long, "import gc  # " + "." * 60])
+    assert [(c.cell, c.construct) for c in found] == [(2, "not read")]
+    assert found[0].reason.startswith("In [3] (import gc), line 1 was not read")
+
+
+def test_a_long_cell_with_magics_is_not_given_to_the_transformer():
+    cell = cellmod.read_cell("x = 1\n" * cellmod.TRANSFORM_LINES + "%time y = 2")
+    assert cell.tree is None and "not transformed" in cell.error
+    assert cellmod.read_cell("x = 1\n" * cellmod.TRANSFORM_LINES).tree is not None
+
+
+def test_a_prompt_that_parses_as_python_is_read_as_ipython_strips_it():
+    assert constructs("In [1]: __import__('pdlib.model')") == [(0, 1, "__import__")]
+    tree = cellmod.read_cell("In [1]: x = 1").tree
+    assert isinstance(tree.body[0], __import__("ast").Assign)
+
+
+@pytest.mark.parametrize("folder", ["exercises", "chapters", "appendix"])
+def test_plain_python_is_what_the_transformer_leaves_as_it_is(folder):
+    from IPython.core.inputtransformer2 import TransformerManager
+
+    manager, seen = TransformerManager(), 0
+    for path in sorted((ROOT / folder).rglob("*.ipynb")):
+        for _, source in code_cells(nbformat.read(path, as_version=4)):
+            if cellmod._plain_python(source) is not None:
+                seen += 1
+                assert manager.transform_cell(source).strip("\n") == source.strip("\n"), path
+    assert seen > 5
+
+
 # --- reading cells as IPython does -------------------------------------------------------------
 
 def test_lines_are_those_of_the_cell_as_written():

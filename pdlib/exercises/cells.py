@@ -42,6 +42,11 @@ exit quit
 
 #: Magics whose code is read here rather than sent to review: they time the code they run.
 TIMING = ("time", "timeit")
+#: Lines of one cell given to IPython's transformer at most (it takes about 0.1 ms a line);
+#: valid Python without prompts needs no transformer, whatever its length.
+TRANSFORM_LINES = 5_000
+#: Starts of lines that IPython's prompt strippers remove although the rest may parse.
+_PROMPT = re.compile(r"^[ \t]*(?:In \[\d*\]: |\.\.\.: |>>>(?: |$))", re.M)
 
 _TRANSFORMER = TransformerManager()
 _BUILTIN_NAMES = frozenset(dir(builtins))
@@ -114,12 +119,32 @@ def _line_map(source: str, python: str) -> list[int]:
     """For each line of ``python`` (from 1), the line of ``source`` it came from."""
     raw, new = source.split("\n"), python.split("\n")
     offset = next((i for i, line in enumerate(raw) if line.strip()), 0)  # leading blank lines
-    matcher = difflib.SequenceMatcher(None, [s.strip() for s in raw[offset:]],
-                                      [s.strip() for s in new], autojunk=False)
+    a, b = [s.strip() for s in raw[offset:]], [s.strip() for s in new]
+    while a and not a[-1]:
+        a.pop()
+    while b and not b[-1]:
+        b.pop()
+    # the transformer changes a few lines in place: match the same start and end first
+    n, start, end = min(len(a), len(b)), 0, 0
+    while start < n and a[start] == b[start]:
+        start += 1
+    while end < n - start and a[-1 - end] == b[-1 - end]:
+        end += 1
     lines = [offset + 1] * (len(new) + 1)
-    for _, i1, i2, j1, j2 in matcher.get_opcodes():
-        for j in range(j1, j2):
-            lines[j + 1] = offset + 1 + min(i1 + (j - j1), max(i1, i2 - 1))
+    for j in range(len(b)):
+        if j < start:
+            lines[j + 1] = offset + 1 + j
+        elif j >= len(b) - end:
+            lines[j + 1] = offset + 1 + len(a) - (len(b) - j)
+    middle_a, middle_b = a[start:len(a) - end], b[start:len(b) - end]
+    if len(middle_a) == len(middle_b):
+        pairs = [(start + k, start + k) for k in range(len(middle_b))]
+    else:
+        matcher = difflib.SequenceMatcher(None, middle_a, middle_b)
+        pairs = [(start + min(i1 + (j - j1), max(i1, i2 - 1)), start + j)
+                 for _, i1, i2, j1, j2 in matcher.get_opcodes() for j in range(j1, j2)]
+    for i, j in pairs:
+        lines[j + 1] = offset + 1 + i
     return lines
 
 
@@ -187,6 +212,22 @@ def _timed_code(kind: str, magic: str, args: list[str], line: int) -> list[ast.M
     return trees
 
 
+def _plain_python(source: str) -> ast.Module | None:
+    """The tree of a cell that IPython runs as it is written, or None.
+
+    Every construct IPython's transformer rewrites (``%``, ``!``, ``?`` and autocall lines,
+    ``%%`` cells, an indented first line) is a syntax error in Python, except the prompts it
+    strips (``In [1]: x`` is an annotated assignment): a cell that parses and shows no prompt is
+    left as it is (blank lines before it aside, which change no line of the tree).
+    """
+    if _PROMPT.search(source):
+        return None
+    try:
+        return ast.parse(source)
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
+        return None
+
+
 def read_cell(source: str) -> Cell:
     """The cell as IPython runs it (see :class:`Cell`).
 
@@ -200,6 +241,15 @@ def read_cell(source: str) -> Cell:
     """
     cell = Cell(source)
     try:
+        tree = _plain_python(source)
+        if tree is not None:
+            cell.python = source
+            cell.tree = tree
+            return cell
+        if source.count("\n") >= TRANSFORM_LINES:
+            cell.error = (f"a cell of {source.count(chr(10)) + 1} lines that is not plain Python "
+                          f"(more than {TRANSFORM_LINES} lines are not transformed)")
+            return cell
         cell.python = _TRANSFORMER.transform_cell(source)
         tree = ast.parse(cell.python)
     except SyntaxError as exc:

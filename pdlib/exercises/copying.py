@@ -105,6 +105,9 @@ _SETTERS = {"setattr", "delattr", "__setattr__", "__delattr__"}
 _FINDERS = {("importlib", "util", "find_spec"), ("pkgutil", "get_data"), ("pkgutil", "get_loader")}
 
 _NOTEBOOK = re.compile(r"exercises[/\\].*\.ipynb", re.S)
+#: Characters of code read in one notebook at most (the course's own notebooks have about
+#: 30,000); the cells beyond are not read, and the notebook is sent to review for them.
+READ_CHARS = 1_000_000
 
 
 def code_cells(notebook) -> list[tuple[int, str]]:
@@ -225,6 +228,7 @@ class _Reader(ast.NodeVisitor):
         self.cell = 0
         self.label = "In [ ] ()"
         self.concerns: list[Concern] = []
+        self.said: set[tuple] = set()
         self.allowed: set[int] = set()  # nodes of the check calls the notebook makes
         self.covered: set[int] = set()  # nodes inside a name already sent to review
         self.parsed = Cell("")
@@ -253,8 +257,9 @@ class _Reader(ast.NodeVisitor):
             return
         line = getattr(node, "lineno", 1)
         key = (self.cell, line, construct)
-        if any((c.cell, c.line, c.construct) == key for c in self.concerns):
+        if key in self.said:
             return
+        self.said.add(key)
         text = text if len(text) <= 300 else text[:299] + "…"
         self.concerns.append(Concern(f"{self.label}, line {line} {text}", *key))
 
@@ -676,8 +681,9 @@ class _Reader(ast.NodeVisitor):
 
     def read_tree(self, source: str) -> None:
         self.parsed = parsed = read_cell(source)
-        self.read.append(parsed)
-        self.embedded.update(parsed.embedded)
+        if parsed.embedded:  # keep their nodes alive, so that their ids stay theirs
+            self.read.append(parsed)
+            self.embedded.update(parsed.embedded)
         if parsed.tree is None:
             self.concern(types.SimpleNamespace(lineno=parsed.error_line), "could not be read",
                          f"could not be read as Python, even as IPython runs it ({parsed.error})")
@@ -791,10 +797,17 @@ def examine(cells: Sequence[str | tuple[int, str]], forbidden: dict[str, tuple[s
     concerns : list of Concern
     """
     reader = _Reader(forbidden, tuple(exercise_stems))
-    count = 0
+    count = read = 0
     for position, cell in enumerate(cells):
         index, source = cell if isinstance(cell, tuple) else (position, cell)
         count += bool(source.strip())
+        read += len(source)
+        if read > READ_CHARS:
+            reader.cell, reader.label = index, cell_label(count, source)
+            reader.concern(types.SimpleNamespace(lineno=1), "not read",
+                           f"was not read, nor any cell after it: the notebook's code is longer "
+                           f"than the {READ_CHARS:,} characters the grader reads")
+            break
         reader.read_cell(index, source, count if source.strip() else None)
     return reader.finish()
 

@@ -98,8 +98,6 @@ PATHS = {
     ("os", "killpg"): "sends a signal to a process",
     ("os", "fork"): "starts a process",
     ("os", "forkpty"): "starts a process",
-    ("os", "_exit"): "ends the kernel",
-    ("os", "abort"): "ends the kernel",
 }
 #: Prefixes of names in :mod:`os` that start programs (``os.execv``, ``os.spawnl``, ...).
 _OS_STARTS = ("exec", "spawn", "posix_spawn")
