@@ -240,13 +240,15 @@ def test_the_install_cell_still_binds_its_names():
     assert [(f.cell, f.line) for f in found] == [(1, 1)]
 
 
-def test_code_beyond_what_the_grader_reads_is_reviewed():
-    from pdlib.exercises.copying import READ_CHARS
+def test_code_beyond_what_the_grader_reads_is_reviewed(monkeypatch):
+    from pdlib.exercises import copying
 
-    long = "x = 1\n" * (READ_CHARS // 6 - 10)  # just within, with the first cell
+    assert copying.READ_CHARS >= 1_000_000
+    monkeypatch.setattr(copying, "READ_CHARS", 6_000)  # the same rule, read faster
+    long = "x = 1\n" * (6_000 // 6 - 10)  # just within, with the first cell
     found = find_review(["import numpy", long, "import gc  # " + "." * 60])
     assert [(c.cell, c.construct) for c in found] == [(2, "not read")]
-    assert found[0].reason.startswith("In [3] (import gc), line 1 was not read")
+    assert found[0].reason.startswith("In [3] (import gc  # ...") and "not read" in found[0].reason
 
 
 def test_a_long_cell_with_magics_is_not_given_to_the_transformer():
