@@ -6,12 +6,14 @@ and one per checked question it asks (:mod:`pdlib.checks.questions`), scored ali
 the notebook, its exercises in the catalogue's order and then its questions.
 The writers here take that report:
 
-- :func:`table`: the printed gradebook, one row per student, then the flagged solutions, the
-  notebooks that did not run to the end, the seed and how the sandbox held;
+- :func:`table`: the printed gradebook, one row per student, then the notebooks that did not
+  run to the end, the flagged solutions, the constructs listed for review, the seed and how the
+  sandbox held;
 - :func:`write_json`: everything, for programs;
 - :func:`write_junit`: one test suite per notebook, one test case per exercise;
 - :func:`write_csv`: the gradebook, one row per student, for a spreadsheet or an LMS import;
-- :func:`write_feedback`: per submission, the executed notebook and an HTML page to hand back.
+- :func:`write_feedback`: per submission, the executed notebook and an HTML page to hand back,
+  which works offline.
 
 A student who hands in two copies of the same exercise notebook is graded on the copy with the
 higher score (the copies are not merged exercise by exercise); the report lists both.
