@@ -255,7 +255,9 @@ def test_a_name_error_is_reported_with_its_cell_and_line(graded):
 def test_a_syntax_error_is_reported_with_its_cell_and_line(graded):
     entry = graded["by"]["syntax_error"]["exercises"]["steady_state"]
     index = _cell_of(_source(), "steady_state")
-    assert entry["status"] == "error"
+    # a cell that does not parse, even as IPython runs it, sends the notebook to review
+    assert entry["status"] == "review" and entry["points"] == 0
+    assert "could not be read" in entry["review"][0] and "verdict was: error" in entry["message"]
     assert f"cell {index} raised SyntaxError" in entry["message"] and "(line 4)" in entry["message"]
 
 
