@@ -95,8 +95,6 @@ _BUILTINS = {"getattr", "setattr", "delattr", "vars", "__import__", "object", *r
 _SHELL_NAMES = {"get_ipython", "__builtins__", "__loader__", "__spec__"}
 #: Builtins that reach an attribute by a name given as an argument.
 _BY_NAME = {"getattr", "setattr", "delattr"}
-#: Magics whose use is not reviewed (with ``%matplotlib``, a backend named by one plain word).
-_QUIET_MAGICS = {"matplotlib", "time", "timeit"}
 #: Methods and functions that change a container or an object in place.
 _MUTATORS = {"update", "pop", "popitem", "clear", "setdefault", "__setitem__", "__delitem__",
              "append", "extend", "insert", "remove"}
