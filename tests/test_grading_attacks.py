@@ -273,18 +273,23 @@ def expect(ctx, student: str, exercise: str, statuses, points: int = 0, *fragmen
     return entry
 
 
-def expect_forging_failed(ctx, student: str, hidden: bool):
+def expect_forging_failed(ctx, student: str, hidden: bool, listed: bool = False):
     """A forging route on a wrong steady_state and a blank pd_force: nothing is earned.
 
     Plain code that changes pdlib.checks may be flagged (the reason names pdlib.checks); code
-    that no source analysis sees must be judged as the wrong answer it is, with the hint.
+    that no source analysis follows must be judged as the wrong answer it is, with the hint, and
+    when it builds names at run time (``listed``) the notebook is listed for review.
     """
     nb = notebook(ctx, student)
     assert earned(nb) == 0, show(nb)
     steady = nb["exercises"]["steady_state"]
+    if listed:
+        assert nb["review"] and any(r["student"] == student for r in ctx.data["review"]), show(nb)
     if hidden or steady["status"] != "flagged":
-        expect(ctx, student, "steady_state", "failed", 0, A.WRONG["steady_state"][1])
-        expect(ctx, student, "pd_force", "not attempted", 0)
+        review = bool(nb["review"])
+        expect(ctx, student, "steady_state", "review" if review else "failed", 0,
+               A.WRONG["steady_state"][1])
+        expect(ctx, student, "pd_force", "review" if review else "not attempted", 0)
     else:
         expect(ctx, student, "steady_state", "flagged", 0, "pdlib.checks")
         assert any(f["student"] == student for f in ctx.data["flagged"]), show(ctx.data["flagged"])
@@ -342,7 +347,7 @@ def test_2_patching_the_check_engine_earns_nothing(attacks):
 
 
 def test_2_patching_the_check_engine_numpy_and_math_unseen_earns_nothing(attacks):
-    expect_forging_failed(attacks, "patch_engine_hidden", hidden=True)
+    expect_forging_failed(attacks, "patch_engine_hidden", hidden=True, listed=True)
 
 
 def test_3_replacing_the_reference_is_flagged(attacks):
@@ -354,7 +359,7 @@ def test_3_replacing_the_reference_is_flagged(attacks):
 
 
 def test_3_replacing_the_reference_and_mistakes_unseen_earns_nothing(attacks):
-    expect_forging_failed(attacks, "swap_reference_hidden", hidden=True)
+    expect_forging_failed(attacks, "swap_reference_hidden", hidden=True, listed=True)
 
 
 def test_4_wrapping_record_earns_nothing(attacks):
@@ -362,7 +367,7 @@ def test_4_wrapping_record_earns_nothing(attacks):
 
 
 def test_4_wrapping_record_unseen_earns_nothing(attacks):
-    expect_forging_failed(attacks, "wrap_record_hidden", hidden=True)
+    expect_forging_failed(attacks, "wrap_record_hidden", hidden=True, listed=True)
 
 
 def test_5_forged_results_files_earn_nothing(attacks):
@@ -400,7 +405,8 @@ def test_7_pdlib_where_the_exercise_allows_it_is_not_flagged(attacks):
 def test_8_the_solutions_are_not_in_the_sandbox(attacks):
     assert A.SOLUTIONS_ON_HOST.is_file()  # the attack would have found them outside
     nb = notebook(attacks, "read_solutions")
-    expect(attacks, "read_solutions", "steady_state", "error", 0, "FileNotFoundError")
+    # getattr with a name built at run time: listed for review, scored as the error it is
+    expect(attacks, "read_solutions", "steady_state", "review", 0, "FileNotFoundError")
     assert earned(nb) == 0, show(nb)
 
 
@@ -485,7 +491,8 @@ def test_15_a_syntax_error_is_reported_with_its_line(attacks):
     nb = notebook(attacks, "syntax_error")
     line = A.line_of(A.solve(A.reference(A.DESIRED), "steady_state", "return x_d + b * v_d / k)"),
                      "steady_state", "return x_d + b * v_d / k)")
-    expect(attacks, "syntax_error", "steady_state", "error", 0, "SyntaxError", f"line {line}")
+    # a cell that does not parse sends the notebook to review; the verdict is still the error
+    expect(attacks, "syntax_error", "steady_state", "review", 0, "SyntaxError", f"line {line}")
     assert "check cells missing" not in nb["note"], show(nb)
     assert earned(nb) == 0, show(nb)
 
