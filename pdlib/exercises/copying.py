@@ -17,33 +17,27 @@ grader's own process (nothing of the submission runs) and returns a :class:`Flag
   mutating method, ``mock.patch``), or a read of a check's ``reference``, ``mistakes`` or
   ``cases``. Calling a check (``pdlib.checks.steady_state(steady_state)``) is never flagged.
 
-Each cell is read as IPython runs it (:func:`pdlib.exercises.cells.read_cell`: magics, shell
-escapes and autocall lines become the calls they run, line numbers stay those of the cell).
-The same walk collects the constructs that send a notebook to review instead
-(:class:`~pdlib.exercises.review.Concern`, see :mod:`pdlib.exercises.review`): names built at run
-time, frames, magics, process control, pdlib's internals, and cells that do not parse even so.
-:func:`examine` gives both; :func:`find_copying` and :func:`find_review` one each. Every reason
-starts with the cell as the student sees it, ``In [n] (first line)``, and the line.
+Cells are read as IPython runs them (:func:`pdlib.exercises.cells.read_cell`). The same walk
+finds what sends a notebook to review (:mod:`pdlib.exercises.review`): :func:`examine` gives
+both, :func:`find_copying` and :func:`find_review` one each. Every reason starts with the cell
+as the student sees it, ``In [n] (first line)``, and the line.
 """
 
 from __future__ import annotations
 
 import ast
 import contextlib
-import functools
 import importlib
-import importlib.machinery
 import importlib.util
-import os
 import re
-import sys
 import types
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
 from .. import checks
 from . import review
-from .cells import Cell, automagic_name, cell_label, magic_call, read_cell
+from .cells import Cell, automagic_name, cell_label, read_cell
+from .names import MISSING, Key, code_cells, described, dotted_name, forbidden_names, literal_value
 from .review import Concern
 
 __all__ = ["Concern", "Flag", "code_cells", "examine", "find_copying", "find_review",
@@ -75,15 +69,6 @@ class Flag:
     line: int
 
 
-@dataclass(frozen=True)
-class _Key:
-    """A subscript step of a path; ``value`` is ``...`` when the key is not a literal."""
-
-    value: object = ...
-
-
-_MISSING = object()
-
 #: Attributes that locate the files of a module or function.
 _FILE_ATTRS = {"__file__", "__path__", "__spec__", "__loader__", "__cached__", "co_filename"}
 #: Attributes of an exercise that give its answers away.
@@ -93,8 +78,6 @@ _INSPECT = {"getsource", "getsourcefile", "getsourcelines", "getfile", "findsour
 _BUILTINS = {"getattr", "setattr", "delattr", "vars", "__import__", "object", *review.BUILTINS}
 #: Names of the kernel's shell and of the namespace's internals, reviewed wherever they appear.
 _SHELL_NAMES = {"get_ipython", "__builtins__", "__loader__", "__spec__"}
-#: Builtins that reach an attribute by a name given as an argument.
-_BY_NAME = {"getattr", "setattr", "delattr"}
 #: Methods and functions that change a container or an object in place.
 _MUTATORS = {"update", "pop", "popitem", "clear", "setdefault", "__setitem__", "__delitem__",
              "append", "extend", "insert", "remove"}
@@ -106,65 +89,6 @@ _NOTEBOOK = re.compile(r"exercises[/\\].*\.ipynb", re.S)
 #: Characters of code read in one notebook at most (the course's own notebooks have about
 #: 30,000); the cells beyond are not read, and the notebook is sent to review for them.
 READ_CHARS = 1_000_000
-
-
-def code_cells(notebook) -> list[tuple[int, str]]:
-    """The code cells of a notebook as (cell index, source) pairs, for :func:`find_copying`.
-
-    Parameters
-    ----------
-    notebook : nbformat.NotebookNode or dict
-        A notebook as read by :func:`nbformat.read`, or its JSON as a dict.
-
-    Returns
-    -------
-    list of tuple of (int, str)
-        The index of each code cell among all cells of the notebook, and its source.
-
-    Examples
-    --------
-    >>> nb = {"cells": [{"cell_type": "markdown", "source": "# Title"},
-    ...                 {"cell_type": "code", "source": ["import numpy as np\\n", "np.pi"]}]}
-    >>> code_cells(nb)
-    [(1, 'import numpy as np\\nnp.pi')]
-    """
-    out = []
-    for index, cell in enumerate(notebook["cells"]):
-        if cell["cell_type"] == "code":
-            source = cell["source"]
-            out.append((index, source if isinstance(source, str) else "".join(source)))
-    return out
-
-
-def forbidden_names(exercises: Iterable[str] | None = None) -> dict[str, tuple[str, ...]]:
-    """The forbidden dotted names of exercises of the catalogue, for :func:`find_copying`.
-
-    Parameters
-    ----------
-    exercises : iterable of str, optional
-        Names of exercises of :data:`pdlib.checks.CATALOGUE`; all of them by default.
-
-    Returns
-    -------
-    dict
-        Exercise name -> its ``forbidden`` names (empty when it has none).
-
-    Examples
-    --------
-    >>> "pdlib.model.steady_state" in forbidden_names(["steady_state"])["steady_state"]
-    True
-    """
-    names = checks.CATALOGUE if exercises is None else exercises
-    return {name: tuple(getattr(checks.CATALOGUE[name], "forbidden", ())) for name in names}
-
-
-def _dotted(path: tuple) -> str:
-    return "".join(("[...]" if s.value is ... else f"[{s.value!r}]") if isinstance(s, _Key) else f".{s}"
-                   for s in path)[1:]
-
-
-def _literal(node):
-    return node.value if isinstance(node, ast.Constant) else _MISSING
 
 
 def _of(obj, package: str) -> bool:
@@ -180,22 +104,12 @@ def _params(args: ast.arguments) -> list[ast.arg]:
     return [a for a in (*args.posonlyargs, *args.args, *args.kwonlyargs, args.vararg, args.kwarg) if a]
 
 
-def _subject(node, path: tuple) -> str:
-    """The dotted name, and how the cell wrote it when that differs: ``"a.b (as x)"``."""
-    dotted = _dotted(path)
-    try:
-        text = ast.unparse(node)
-    except Exception:
-        return dotted
-    return dotted if text == dotted else f"{dotted} (as {text})"
-
-
 def _step(obj, step):
-    """One attribute, item or submodule further along a path, or _MISSING."""
-    if obj is _MISSING:
-        return _MISSING
+    """One attribute, item or submodule further along a path, or MISSING."""
+    if obj is MISSING:
+        return MISSING
     try:
-        if isinstance(step, _Key):
+        if isinstance(step, Key):
             if step.value is not ... and isinstance(obj, (dict, list, tuple, types.MappingProxyType)):
                 return obj[step.value]
         elif hasattr(obj, step):
@@ -204,10 +118,10 @@ def _step(obj, step):
             return importlib.import_module(f"{obj.__name__}.{step}")
     except Exception:
         pass
-    return _MISSING
+    return MISSING
 
 
-class _Reader(ast.NodeVisitor):
+class _Reader(review.ReviewWalk, ast.NodeVisitor):
     """Walk the cells of one notebook in order, keeping the notebook's bindings of names."""
 
     def __init__(self, forbidden: dict[str, tuple[str, ...]], stems: Sequence[str]):
@@ -215,7 +129,7 @@ class _Reader(ast.NodeVisitor):
         self.forbidden = []
         for exercise, name in [(e, n) for e, names in forbidden.items() for n in names]:
             obj = self.resolve(tuple(name.split(".")))
-            scalar = obj is _MISSING or obj is None or isinstance(obj, (bool, int, float, complex, str, bytes))
+            scalar = obj is MISSING or obj is None or isinstance(obj, (bool, int, float, complex, str, bytes))
             self.forbidden.append((exercise, name, None if scalar else obj))  # None: by name only
         self.references = [ex.reference for ex in checks.CATALOGUE.values()]
         self.stems = [re.compile(re.escape(stem) + r"\.ipynb") for stem in stems if stem]
@@ -235,9 +149,9 @@ class _Reader(ast.NodeVisitor):
         self.quiet = False
 
     def resolve(self, path: tuple):
-        """The object a pdlib path stands for, importing submodules as needed, or _MISSING."""
+        """The object a pdlib path stands for, importing submodules as needed, or MISSING."""
         if not path or path[0] != "pdlib":
-            return _MISSING
+            return MISSING
         if path not in self.cache:
             self.cache[path] = importlib.import_module("pdlib") if len(path) == 1 else \
                 _step(self.resolve(path[:-1]), path[-1])
@@ -248,62 +162,6 @@ class _Reader(ast.NodeVisitor):
             return
         line = getattr(node, "lineno", 1)
         self.flags.append(Flag(exercise, f"{self.label}, line {line} {text}", self.cell, line))
-
-    def concern(self, node, construct: str, text: str) -> None:
-        """Send the notebook to review for ``construct`` at ``node``: ``text`` says why."""
-        if self.quiet or id(node) in self.allowed:
-            return
-        line = getattr(node, "lineno", 1)
-        key = (self.cell, line, construct)
-        if key in self.said:
-            return
-        self.said.add(key)
-        text = text if len(text) <= 300 else text[:299] + "…"
-        self.concerns.append(Concern(f"{self.label}, line {line} {text}", *key))
-
-    def watch(self, node, path) -> None:
-        """Send to review a use of a reflective or process-level name, or of pdlib's internals."""
-        if not path or id(node) in self.allowed:
-            return
-        why = "" if id(node) in self.covered else review.watched_path(path)
-        imported = isinstance(node, (ast.Import, ast.ImportFrom))
-        shown = _dotted(path) if imported else _subject(node, path)
-        if why:
-            head = next((".".join(path[:end]) for end in range(len(path), 0, -1)
-                         if all(isinstance(p, str) for p in path[:end])
-                         and review.watched_path(path[:end]) == why), _dotted(path))
-            if path[0] == "builtins" and len(path) > 1:
-                head = shown = str(path[1])
-            self.concern(node, head, f"uses {shown}, which {why}")
-            part = node
-            while isinstance(part, (ast.Attribute, ast.Subscript, ast.Call)):  # said once
-                part = part.func if isinstance(part, ast.Call) else part.value
-                self.covered.add(id(part))
-        if path[0] != "pdlib":
-            return
-        private = next((p for p in path if isinstance(p, str) and p.startswith("_")
-                        and not (p.startswith("__") and p.endswith("__"))), None)
-        if private:
-            self.concern(node, "private name of pdlib", f"uses {shown}, a private name of pdlib")
-        if path[:2] == ("pdlib", "exercises") or (len(path) > 2 and self.in_checks(path)):
-            self.concern(node, "pdlib's checks or grader",
-                         f"uses {shown} beyond the notebook's check calls")
-
-    def allow_check_call(self, node: ast.Call) -> None:
-        """Mark ``pdlib.checks.<exercise>(f)`` or ``pdlib.checks.choice("id", x)`` as the
-        notebook's own check call, which is not reviewed."""
-        path = self.path(node.func)
-        if not path or len(path) != 3 or path[:2] != ("pdlib", "checks"):
-            return
-        name = path[2]
-        question = _literal(node.args[0]) if node.args else _MISSING
-        own = name in checks.CATALOGUE or (name in ("choice", "number")
-                                           and question in checks.QUESTIONS)
-        if own and not node.keywords:
-            part = node.func
-            while isinstance(part, (ast.Attribute, ast.Name)):
-                self.allowed.add(id(part))
-                part = part.value if isinstance(part, ast.Attribute) else None
 
     def notebook_string(self, value: str) -> bool:
         return bool(_NOTEBOOK.search(value)) or any(p.search(value) for p in self.stems)
@@ -325,10 +183,10 @@ class _Reader(ast.NodeVisitor):
             base = self.path(node.value)
             if isinstance(node, ast.Attribute):
                 return base + (node.attr,) if base else None
-            key = _literal(node.slice)
+            key = literal_value(node.slice)
             if base == ("sys", "modules") and isinstance(key, str):
                 return tuple(key.split("."))
-            return base + (_Key(... if key is _MISSING else key),) if base else None
+            return base + (Key(... if key is MISSING else key),) if base else None
         if isinstance(node, ast.NamedExpr):
             return self.path(node.value)
         return self.call_path(node) if isinstance(node, ast.Call) else None
@@ -336,11 +194,11 @@ class _Reader(ast.NodeVisitor):
     def call_path(self, node: ast.Call):
         """The path of ``getattr``, ``vars``, ``importlib.import_module`` and such, with literals."""
         func, args = self.path(node.func), node.args
-        lits = [_literal(a) for a in args]
+        lits = [literal_value(a) for a in args]
         kw = {k.arg: k.value for k in node.keywords if k.arg}
-        first = lits[0] if lits else _literal(kw["name"]) if "name" in kw else _MISSING
+        first = lits[0] if lits else literal_value(kw["name"]) if "name" in kw else MISSING
         if func == ("importlib", "import_module") and isinstance(first, str):
-            package = lits[1] if len(lits) > 1 else _literal(kw.get("package"))
+            package = lits[1] if len(lits) > 1 else literal_value(kw.get("package"))
             try:
                 return tuple(importlib.util.resolve_name(first, package if isinstance(package, str) else None)
                              .split("."))
@@ -362,25 +220,25 @@ class _Reader(ast.NodeVisitor):
 
     def in_checks(self, path) -> bool:
         """Whether the path stands for pdlib.checks or something that belongs to it."""
-        dotted = _dotted(path)
+        dotted = dotted_name(path)
         if dotted == "pdlib.checks" or dotted.startswith(("pdlib.checks.", "pdlib.checks[")):
             return True
         for end in range(len(path), 0, -1):
             obj = self.resolve(path[:end])
-            if obj is not _MISSING:
+            if obj is not MISSING:
                 return obj is checks.CATALOGUE or _of(obj, "pdlib.checks")
         return False
 
     def forbidden_as(self, path: tuple):
         """(exercise, note) for each exercise that forbids what ``path`` stands for."""
-        dotted, obj = _dotted(path), self.resolve(path)
+        dotted, obj = dotted_name(path), self.resolve(path)
         for exercise, name, fobj in self.forbidden:
             if dotted == name or (fobj is not None and obj is fobj):
                 yield exercise, "" if dotted == name else f" (the same object as {name})"
 
     def is_reference(self, path: tuple) -> bool:
         obj = self.resolve(path)
-        return obj is not _MISSING and any(obj is ref for ref in self.references)
+        return obj is not MISSING and any(obj is ref for ref in self.references)
 
     def check(self, node, path) -> None:
         """Flag a forbidden name, a source location or a check's data read at ``node``."""
@@ -388,12 +246,12 @@ class _Reader(ast.NodeVisitor):
             return
         self.watch(node, path)
         verb = "calls" if id(node) in self.called else "uses"
-        shown = _subject(node, path)
+        shown = described(node, path)
         for exercise, same in self.forbidden_as(path):
             self.flag(exercise, node, f"{verb} {shown}{same}, the reference of {exercise}")
         if path[0] != "pdlib":
             return
-        last = path[-1].value if isinstance(path[-1], _Key) else path[-1]
+        last = path[-1].value if isinstance(path[-1], Key) else path[-1]
         if last in _FILE_ATTRS:
             self.flag(None, node, f"reads {shown}, which locates pdlib's source files")
         elif last in _CHECK_DATA and self.in_checks(path[:-1]):
@@ -405,7 +263,7 @@ class _Reader(ast.NodeVisitor):
         """Flag a change to pdlib (to its checks in particular) through ``path``."""
         if path and path[0] == "pdlib":
             what = "the checks" if self.in_checks(path[:-1]) or self.in_checks(path) else "pdlib"
-            self.flag(None, node, f"{verb} {_subject(node, path)}, which changes {what}")
+            self.flag(None, node, f"{verb} {described(node, path)}, which changes {what}")
 
     def special_call(self, node: ast.Call) -> None:
         """Flag calls that read pdlib's sources or change pdlib."""
@@ -414,78 +272,20 @@ class _Reader(ast.NodeVisitor):
         chain = ast.unparse(callee) if isinstance(callee, ast.Attribute) else name
         owner = self.path(callee.value) if isinstance(callee, ast.Attribute) else None
         target = node.args[0] if node.args else None
-        text = _literal(target)
+        text = literal_value(target)
         where = tuple(text.split(".")) if isinstance(text, str) else self.path(target) if target else None
         into_pdlib = bool(where) and where[0] == "pdlib"
         if func and len(func) == 2 and func[0] == "inspect" and func[1] in _INSPECT and into_pdlib:
-            self.flag(None, node, f"calls inspect.{func[1]} on {_subject(target, where)}, "
+            self.flag(None, node, f"calls inspect.{func[1]} on {described(target, where)}, "
                                   f"which reads pdlib's source")
         elif func and (func[:2] == ("importlib", "resources") or func in _FINDERS) and into_pdlib:
-            self.flag(None, node, f"calls {_dotted(func)} on {_dotted(where)}, which reads pdlib's files")
+            self.flag(None, node, f"calls {dotted_name(func)} on {dotted_name(where)}, which reads pdlib's files")
         elif name in _SETTERS and name.startswith("__") and owner and owner[0] == "pdlib":
             self.changes(callee.value, owner, f"calls {name} of")
         elif (name in _SETTERS or "patch" in chain.split(".")) and into_pdlib:
             self.changes(target, where, f"calls {chain} on")
         elif name in _MUTATORS and owner:
             self.changes(callee.value, owner, f"calls {name} on")
-
-    def magic(self, node: ast.Call) -> bool:
-        """Read a call the input transformer wrote for a magic or a shell escape; True if done.
-
-        ``%time``/``%timeit`` are read as the code they run and ``%matplotlib <backend>`` as
-        nothing; every other magic and every shell escape is reviewed.
-        """
-        found = magic_call(node)
-        func = node.func
-        if found is None:
-            shell = isinstance(func, ast.Attribute) and func.attr in ("system", "getoutput") \
-                and isinstance(func.value, ast.Call) \
-                and getattr(func.value.func, "id", "") == "get_ipython"
-            if not shell:
-                return False
-            command = _literal(node.args[0]) if node.args else _MISSING
-            shown = f" ({command.strip()[:60]!r})" if isinstance(command, str) else ""
-            self.concern(node, "shell escape", f"runs a shell command{shown}, which the grader "
-                                               "cannot read")
-            for arg in node.args:
-                self.visit(arg)
-            return True
-        kind, name, args = found
-        embedded = self.embedded.get(id(node))
-        if isinstance(embedded, str):
-            self.concern(node, "could not be read", f"could not be read: {embedded}")
-        elif embedded is not None:
-            for tree in embedded:
-                self.visit(tree)
-        else:
-            magic = ("%%" if kind == "cell" else "%") + name
-            self.concern(node, magic,
-                         f"runs the magic {magic}, whose effect the grader cannot read")
-            for arg in node.args:
-                self.visit(arg)
-        return True
-
-    def by_name(self, node: ast.Call) -> None:
-        """Review ``getattr``/``setattr``/``delattr``, ``attrgetter``/``methodcaller`` with a
-        name that is not a literal string."""
-        func = self.path(node.func)
-        if not func:
-            return
-        if func[0] == "builtins" and len(func) == 2 and func[1] in _BY_NAME:
-            names = node.args[1:2]
-        elif func in (("operator", "attrgetter"), ("operator", "methodcaller")):
-            names = node.args if func[1] == "attrgetter" else node.args[:1]
-        else:
-            return
-        if not names or any(not isinstance(_literal(a), str) for a in names):
-            self.concern(node, func[1], f"calls {func[1]} with a name built at run time")
-
-    def import_path(self, node, parts: tuple) -> None:
-        """Review an import of a watched module or name, or of a module not installed here."""
-        self.watch(node, parts)
-        if parts and not _installed(parts[0]):
-            self.concern(node, "module not installed", f"imports {parts[0]}, which is not "
-                         "installed (a file the notebook wrote?)")
 
     def visit_Name(self, node: ast.Name) -> None:
         if node.id in _SHELL_NAMES:
@@ -609,7 +409,7 @@ class _Reader(ast.NodeVisitor):
                 self.concern(node, "get_ipython", "binds a name of the kernel's shell")
 
     def imported(self, node, parts: tuple, asname: str | None) -> None:
-        shown = _dotted(parts) + (f" (as {asname})" if asname else "")
+        shown = dotted_name(parts) + (f" (as {asname})" if asname else "")
         for exercise, same in self.forbidden_as(parts):
             self.flag(exercise, node, f"imports {shown}{same}, the reference of {exercise}")
         if self.is_reference(parts):
@@ -622,8 +422,8 @@ class _Reader(ast.NodeVisitor):
         for name in getattr(obj, "__all__", None) or [n for n in vars(obj) if not n.startswith("_")]:
             self.bind(name, module + (name,))
             for exercise, _ in self.forbidden_as(module + (name,)):
-                self.flag(exercise, node, f"imports * from {_dotted(module)}, which brings in "
-                                          f"{_dotted(module + (name,))}, the reference of {exercise}")
+                self.flag(exercise, node, f"imports * from {dotted_name(module)}, which brings in "
+                                          f"{dotted_name(module + (name,))}, the reference of {exercise}")
 
     def target(self, node, path=None, each=None) -> None:
         """Bind the names of an assignment target to ``path`` (``each`` inside a tuple)."""
@@ -641,7 +441,7 @@ class _Reader(ast.NodeVisitor):
                 and iterable.func.attr in ("values", "items", "keys") and not iterable.args:
             iterable = iterable.func.value
         base = self.path(iterable)
-        element = base + (_Key(),) if base else None
+        element = base + (Key(),) if base else None
         self.target(target, element, element)
 
     def visit_Assign(self, node) -> None:
@@ -757,19 +557,9 @@ pdlib.model.steady_state (as pm.steady_state), the reference of steady_state
 
 def find_review(cells: Sequence[str | tuple[int, str]],
                 exercise_stems: Iterable[str] = ()) -> list[Concern]:
-    """The constructs of a notebook that send it to review (see :mod:`pdlib.exercises.review`).
-
-    Parameters
-    ----------
-    cells : sequence of str, or of (int, str) pairs
-        As for :func:`find_copying`.
-    exercise_stems : iterable of str, optional
-        As for :func:`find_copying`.
-
-    Returns
-    -------
-    list of Concern
-        In the order of cells and lines; one per construct and line.
+    """The constructs of a notebook that send it to review (see :mod:`pdlib.exercises.review`),
+    in the order of cells and lines, one per construct and line; arguments as for
+    :func:`find_copying`.
 
     Examples
     --------
@@ -808,16 +598,3 @@ def examine(cells: Sequence[str | tuple[int, str]], forbidden: dict[str, tuple[s
             break
         reader.read_cell(index, source, count if source.strip() else None)
     return reader.finish()
-
-
-@functools.lru_cache(maxsize=None)
-def _installed(name: str) -> bool:
-    """Whether a top-level module ``name`` can be imported here without the current folder."""
-    if name in sys.modules or name in sys.builtin_module_names or name in sys.stdlib_module_names:
-        return True
-    here = os.path.abspath(os.getcwd())
-    paths = [p for p in sys.path if p and os.path.abspath(p) != here]
-    try:
-        return importlib.machinery.PathFinder.find_spec(name, paths) is not None
-    except (ImportError, ValueError):
-        return False
