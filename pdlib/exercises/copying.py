@@ -129,7 +129,8 @@ class _Reader(review.ReviewWalk, ast.NodeVisitor):
         self.forbidden = []
         for exercise, name in [(e, n) for e, names in forbidden.items() for n in names]:
             obj = self.resolve(tuple(name.split(".")))
-            scalar = obj is MISSING or obj is None or isinstance(obj, (bool, int, float, complex, str, bytes))
+            scalar = obj is MISSING or obj is None \
+                or isinstance(obj, (bool, int, float, complex, str, bytes))
             self.forbidden.append((exercise, name, None if scalar else obj))  # None: by name only
         self.references = [ex.reference for ex in checks.CATALOGUE.values()]
         self.stems = [re.compile(re.escape(stem) + r"\.ipynb") for stem in stems if stem]
@@ -279,7 +280,8 @@ class _Reader(review.ReviewWalk, ast.NodeVisitor):
             self.flag(None, node, f"calls inspect.{func[1]} on {described(target, where)}, "
                                   f"which reads pdlib's source")
         elif func and (func[:2] == ("importlib", "resources") or func in _FINDERS) and into_pdlib:
-            self.flag(None, node, f"calls {dotted_name(func)} on {dotted_name(where)}, which reads pdlib's files")
+            self.flag(None, node, f"calls {dotted_name(func)} on {dotted_name(where)}, "
+                                  "which reads pdlib's files")
         elif name in _SETTERS and name.startswith("__") and owner and owner[0] == "pdlib":
             self.changes(callee.value, owner, f"calls {name} of")
         elif (name in _SETTERS or "patch" in chain.split(".")) and into_pdlib:
@@ -423,7 +425,8 @@ class _Reader(review.ReviewWalk, ast.NodeVisitor):
             self.bind(name, module + (name,))
             for exercise, _ in self.forbidden_as(module + (name,)):
                 self.flag(exercise, node, f"imports * from {dotted_name(module)}, which brings in "
-                                          f"{dotted_name(module + (name,))}, the reference of {exercise}")
+                                          f"{dotted_name(module + (name,))}, "
+                                          f"the reference of {exercise}")
 
     def target(self, node, path=None, each=None) -> None:
         """Bind the names of an assignment target to ``path`` (``each`` inside a tuple)."""
@@ -576,13 +579,8 @@ def examine(cells: Sequence[str | tuple[int, str]], forbidden: dict[str, tuple[s
             exercise_stems: Iterable[str] = ()) -> tuple[list[Flag], list[Concern]]:
     """Both readings of a notebook at once: :func:`find_copying` and :func:`find_review`.
 
-    Each cell is named by the execution count it gets when the notebook runs from the top
-    (the code cells that are not blank, counted from 1) and its first line.
-
-    Returns
-    -------
-    flags : list of Flag
-    concerns : list of Concern
+    Returns ``(flags, concerns)``. Each cell is named by the execution count it gets when the
+    notebook runs from the top (the code cells that are not blank, counted from 1).
     """
     reader = _Reader(forbidden, tuple(exercise_stems))
     count = read = 0
