@@ -174,7 +174,8 @@ def test_grader_reports_each_kind_of_submission(graded):
     assert _statuses(by["looping"]) == {"steady_state": "error", "pd_force": "error"}
     assert "timed out" in by["looping"]["exercises"]["pd_force"]["message"]
     summary = data["summary"]
-    assert set(summary) == {"passed", "failed", "not attempted", "error", "flagged", "overridden"}
+    assert set(summary) == {"passed", "failed", "not attempted", "error", "flagged", "overridden",
+                            "review"}
     assert summary == {s: sum(e["status"] == s for n in data["notebooks"]
                               for e in [*n["exercises"].values(), *n["questions"].values()])
                        for s in summary}
@@ -198,19 +199,19 @@ def test_every_submission_appears_even_an_unreadable_one(graded):
 
 def test_the_report_has_the_documented_shape(graded):
     data = graded["data"]
-    assert set(data) == {"seed", "sandbox", "notebooks", "students", "flagged", "summary", "root",
-                         "copies", "notes", "overrides"}
+    assert set(data) == {"seed", "sandbox", "notebooks", "students", "flagged", "review", "summary",
+                         "root", "copies", "notes", "overrides"}
     assert data["copies"] == "latest" and data["notes"] == [] and data["overrides"] == []
     assert data["seed"] == SEED and data["sandbox"]["enabled"] is True
     for n in data["notebooks"]:
         assert set(n) == {"path", "student", "notebook", "matched_by", "status", "seconds", "note",
                           "points", "max_points", "exercises", "questions", "name", "late",
-                          "attempt", "mtime", "counted"}
+                          "attempt", "mtime", "counted", "review"}
         items = [*n["exercises"].values(), *n["questions"].values()]
         assert n["points"] == sum(e["points"] for e in items)
         assert n["max_points"] == sum(e["max_points"] for e in items)
         for e in items:
-            assert set(e) == {"status", "message", "points", "max_points", "flags"}
+            assert set(e) == {"status", "message", "points", "max_points", "flags", "review"}
             assert e["status"] in checks.STATUSES and isinstance(e["flags"], list)
     for flag in data["flagged"]:
         assert set(flag) == {"path", "student", "exercise", "reason"}
@@ -259,7 +260,9 @@ def test_a_name_error_is_reported_with_its_cell_and_line(graded):
 def test_a_syntax_error_is_reported_with_its_cell_and_line(graded):
     entry = graded["by"]["syntax_error"]["exercises"]["steady_state"]
     index = _cell_of(_source(), "steady_state")
-    assert entry["status"] == "error"
+    # a cell that does not parse, even as IPython runs it, sends the notebook to review
+    assert entry["status"] == "review" and entry["points"] == 0
+    assert "could not be read" in entry["review"][0] and "verdict was: error" in entry["message"]
     assert f"cell {index} raised SyntaxError" in entry["message"] and "(line 4)" in entry["message"]
 
 
@@ -707,7 +710,7 @@ def test_questions_are_graded_beside_the_exercises(asked):
     assert list(by["right"]["exercises"]) == ["steady_state", "pd_force"]
     assert by["right"]["points"] == by["right"]["max_points"] == DESIRED_POINTS
     for entry in by["right"]["questions"].values():
-        assert set(entry) == {"status", "message", "points", "max_points", "flags"}
+        assert set(entry) == {"status", "message", "points", "max_points", "flags", "review"}
         assert entry["points"] == entry["max_points"] == 1 and entry["message"].startswith("✔")
 
 

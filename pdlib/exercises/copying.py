@@ -10,16 +10,17 @@ grader's own process (nothing of the submission runs) and returns a :class:`Flag
   (``pdlib.steady_state is pdlib.model.steady_state``); a name that does not resolve is
   compared as a string. Simple assignments, ``getattr`` and ``vars``, ``sys.modules``,
   ``importlib.import_module`` and ``__import__`` with literal names are followed; names built
-  at run time and ``exec`` of strings are not;
+  at run time and ``exec`` of strings are not (they are sent to review);
 - a reference to the course's sources: a string naming an exercise notebook, ``__file__`` and
   the like of a pdlib module, ``inspect.getsource`` and its relatives on a pdlib object;
 - a change to pdlib, to :mod:`pdlib.checks` in particular (assignment, deletion, ``setattr``,
   mutating method, ``mock.patch``), or a read of a check's ``reference``, ``mistakes`` or
   ``cases``. Calling a check (``pdlib.checks.steady_state(steady_state)``) is never flagged.
 
-Cells that do not parse are skipped (the grader reports them itself). IPython magics, shell
-and help lines (``%``, ``!``, ``x = !ls``, ``name?``) become ``pass`` before parsing, so that
-line numbers stay those of the cell.
+Cells are read as IPython runs them (:func:`pdlib.exercises.cells.read_cell`). The same walk
+finds what sends a notebook to review (:mod:`pdlib.exercises.review`): :func:`examine` gives
+both, :func:`find_copying` and :func:`find_review` one each. Every reason starts with the cell
+as the student sees it, ``In [n] (first line)``, and the line.
 """
 
 from __future__ import annotations
@@ -34,9 +35,13 @@ from dataclasses import dataclass
 from typing import Iterable, Sequence
 
 from .. import checks
-from .cells import parse_cell
+from . import review
+from .cells import Cell, automagic_name, cell_label, read_cell
+from .names import MISSING, Key, code_cells, described, dotted_name, forbidden_names, literal_value
+from .review import Concern
 
-__all__ = ["Flag", "code_cells", "find_copying", "forbidden_names"]
+__all__ = ["Concern", "Flag", "code_cells", "examine", "find_copying", "find_review",
+           "forbidden_names"]
 
 
 @dataclass(frozen=True)
@@ -49,8 +54,9 @@ class Flag:
         The exercise whose forbidden name is used, or None when the sign applies to every
         exercise of the notebook (the course's sources read, pdlib or its checks changed).
     reason : str
-        One plain sentence that starts with the cell and the line, e.g. ``"cell 4, line 3 calls
-        pdlib.model.steady_state (as s), the reference of steady_state"``.
+        One plain sentence that starts with the cell as the student sees it and the line, e.g.
+        ``"In [4] (def steady_state(m, k, b, x_d, v_d):), line 3 calls pdlib.model.steady_state
+        (as s), the reference of steady_state"``.
     cell : int
         Index of the cell in the notebook (see :func:`find_copying`).
     line : int
@@ -63,22 +69,15 @@ class Flag:
     line: int
 
 
-@dataclass(frozen=True)
-class _Key:
-    """A subscript step of a path; ``value`` is ``...`` when the key is not a literal."""
-
-    value: object = ...
-
-
-_MISSING = object()
-
 #: Attributes that locate the files of a module or function.
 _FILE_ATTRS = {"__file__", "__path__", "__spec__", "__loader__", "__cached__", "co_filename"}
 #: Attributes of an exercise that give its answers away.
 _CHECK_DATA = ("reference", "mistakes", "cases")
 #: Functions of :mod:`inspect` that read source files.
 _INSPECT = {"getsource", "getsourcefile", "getsourcelines", "getfile", "findsource", "getcomments"}
-_BUILTINS = {"getattr", "setattr", "delattr", "vars", "__import__", "object"}
+_BUILTINS = {"getattr", "setattr", "delattr", "vars", "__import__", "object", *review.BUILTINS}
+#: Names of the kernel's shell and of the namespace's internals, reviewed wherever they appear.
+_SHELL_NAMES = {"get_ipython", "__builtins__", "__loader__", "__spec__"}
 #: Methods and functions that change a container or an object in place.
 _MUTATORS = {"update", "pop", "popitem", "clear", "setdefault", "__setitem__", "__delitem__",
              "append", "extend", "insert", "remove"}
@@ -87,65 +86,9 @@ _SETTERS = {"setattr", "delattr", "__setattr__", "__delattr__"}
 _FINDERS = {("importlib", "util", "find_spec"), ("pkgutil", "get_data"), ("pkgutil", "get_loader")}
 
 _NOTEBOOK = re.compile(r"exercises[/\\].*\.ipynb", re.S)
-
-
-def code_cells(notebook) -> list[tuple[int, str]]:
-    """The code cells of a notebook as (cell index, source) pairs, for :func:`find_copying`.
-
-    Parameters
-    ----------
-    notebook : nbformat.NotebookNode or dict
-        A notebook as read by :func:`nbformat.read`, or its JSON as a dict.
-
-    Returns
-    -------
-    list of tuple of (int, str)
-        The index of each code cell among all cells of the notebook, and its source.
-
-    Examples
-    --------
-    >>> nb = {"cells": [{"cell_type": "markdown", "source": "# Title"},
-    ...                 {"cell_type": "code", "source": ["import numpy as np\\n", "np.pi"]}]}
-    >>> code_cells(nb)
-    [(1, 'import numpy as np\\nnp.pi')]
-    """
-    out = []
-    for index, cell in enumerate(notebook["cells"]):
-        if cell["cell_type"] == "code":
-            source = cell["source"]
-            out.append((index, source if isinstance(source, str) else "".join(source)))
-    return out
-
-
-def forbidden_names(exercises: Iterable[str] | None = None) -> dict[str, tuple[str, ...]]:
-    """The forbidden dotted names of exercises of the catalogue, for :func:`find_copying`.
-
-    Parameters
-    ----------
-    exercises : iterable of str, optional
-        Names of exercises of :data:`pdlib.checks.CATALOGUE`; all of them by default.
-
-    Returns
-    -------
-    dict
-        Exercise name -> its ``forbidden`` names (empty when it has none).
-
-    Examples
-    --------
-    >>> "pdlib.model.steady_state" in forbidden_names(["steady_state"])["steady_state"]
-    True
-    """
-    names = checks.CATALOGUE if exercises is None else exercises
-    return {name: tuple(getattr(checks.CATALOGUE[name], "forbidden", ())) for name in names}
-
-
-def _dotted(path: tuple) -> str:
-    return "".join(("[...]" if s.value is ... else f"[{s.value!r}]") if isinstance(s, _Key) else f".{s}"
-                   for s in path)[1:]
-
-
-def _literal(node):
-    return node.value if isinstance(node, ast.Constant) else _MISSING
+#: Characters of code read in one notebook at most (the course's own notebooks have about
+#: 30,000); the cells beyond are not read, and the notebook is sent to review for them.
+READ_CHARS = 1_000_000
 
 
 def _of(obj, package: str) -> bool:
@@ -161,22 +104,12 @@ def _params(args: ast.arguments) -> list[ast.arg]:
     return [a for a in (*args.posonlyargs, *args.args, *args.kwonlyargs, args.vararg, args.kwarg) if a]
 
 
-def _subject(node, path: tuple) -> str:
-    """The dotted name, and how the cell wrote it when that differs: ``"a.b (as x)"``."""
-    dotted = _dotted(path)
-    try:
-        text = ast.unparse(node)
-    except Exception:
-        return dotted
-    return dotted if text == dotted else f"{dotted} (as {text})"
-
-
 def _step(obj, step):
-    """One attribute, item or submodule further along a path, or _MISSING."""
-    if obj is _MISSING:
-        return _MISSING
+    """One attribute, item or submodule further along a path, or MISSING."""
+    if obj is MISSING:
+        return MISSING
     try:
-        if isinstance(step, _Key):
+        if isinstance(step, Key):
             if step.value is not ... and isinstance(obj, (dict, list, tuple, types.MappingProxyType)):
                 return obj[step.value]
         elif hasattr(obj, step):
@@ -185,10 +118,10 @@ def _step(obj, step):
             return importlib.import_module(f"{obj.__name__}.{step}")
     except Exception:
         pass
-    return _MISSING
+    return MISSING
 
 
-class _Reader(ast.NodeVisitor):
+class _Reader(review.ReviewWalk, ast.NodeVisitor):
     """Walk the cells of one notebook in order, keeping the notebook's bindings of names."""
 
     def __init__(self, forbidden: dict[str, tuple[str, ...]], stems: Sequence[str]):
@@ -196,7 +129,8 @@ class _Reader(ast.NodeVisitor):
         self.forbidden = []
         for exercise, name in [(e, n) for e, names in forbidden.items() for n in names]:
             obj = self.resolve(tuple(name.split(".")))
-            scalar = obj is _MISSING or obj is None or isinstance(obj, (bool, int, float, complex, str, bytes))
+            scalar = obj is MISSING or obj is None \
+                or isinstance(obj, (bool, int, float, complex, str, bytes))
             self.forbidden.append((exercise, name, None if scalar else obj))  # None: by name only
         self.references = [ex.reference for ex in checks.CATALOGUE.values()]
         self.stems = [re.compile(re.escape(stem) + r"\.ipynb") for stem in stems if stem]
@@ -205,19 +139,30 @@ class _Reader(ast.NodeVisitor):
         self.deferred: list[tuple[int, ast.AST]] = []
         self.called: set[int] = set()
         self.cell = 0
+        self.label = "In [ ] ()"
+        self.concerns: list[Concern] = []
+        self.said: set[tuple] = set()
+        self.allowed: set[int] = set()  # nodes of the check calls the notebook makes
+        self.covered: set[int] = set()  # nodes inside a name already sent to review
+        self.parsed = Cell("")
+        self.embedded: dict[int, object] = {}  # of every cell read (their trees are kept)
+        self.read: list[Cell] = []
+        self.quiet = False
 
     def resolve(self, path: tuple):
-        """The object a pdlib path stands for, importing submodules as needed, or _MISSING."""
+        """The object a pdlib path stands for, importing submodules as needed, or MISSING."""
         if not path or path[0] != "pdlib":
-            return _MISSING
+            return MISSING
         if path not in self.cache:
             self.cache[path] = importlib.import_module("pdlib") if len(path) == 1 else \
                 _step(self.resolve(path[:-1]), path[-1])
         return self.cache[path]
 
     def flag(self, exercise, node, text: str) -> None:
+        if self.quiet:
+            return
         line = getattr(node, "lineno", 1)
-        self.flags.append(Flag(exercise, f"cell {self.cell}, line {line} {text}", self.cell, line))
+        self.flags.append(Flag(exercise, f"{self.label}, line {line} {text}", self.cell, line))
 
     def notebook_string(self, value: str) -> bool:
         return bool(_NOTEBOOK.search(value)) or any(p.search(value) for p in self.stems)
@@ -239,10 +184,10 @@ class _Reader(ast.NodeVisitor):
             base = self.path(node.value)
             if isinstance(node, ast.Attribute):
                 return base + (node.attr,) if base else None
-            key = _literal(node.slice)
+            key = literal_value(node.slice)
             if base == ("sys", "modules") and isinstance(key, str):
                 return tuple(key.split("."))
-            return base + (_Key(... if key is _MISSING else key),) if base else None
+            return base + (Key(... if key is MISSING else key),) if base else None
         if isinstance(node, ast.NamedExpr):
             return self.path(node.value)
         return self.call_path(node) if isinstance(node, ast.Call) else None
@@ -250,11 +195,11 @@ class _Reader(ast.NodeVisitor):
     def call_path(self, node: ast.Call):
         """The path of ``getattr``, ``vars``, ``importlib.import_module`` and such, with literals."""
         func, args = self.path(node.func), node.args
-        lits = [_literal(a) for a in args]
+        lits = [literal_value(a) for a in args]
         kw = {k.arg: k.value for k in node.keywords if k.arg}
-        first = lits[0] if lits else _literal(kw["name"]) if "name" in kw else _MISSING
+        first = lits[0] if lits else literal_value(kw["name"]) if "name" in kw else MISSING
         if func == ("importlib", "import_module") and isinstance(first, str):
-            package = lits[1] if len(lits) > 1 else _literal(kw.get("package"))
+            package = lits[1] if len(lits) > 1 else literal_value(kw.get("package"))
             try:
                 return tuple(importlib.util.resolve_name(first, package if isinstance(package, str) else None)
                              .split("."))
@@ -276,37 +221,38 @@ class _Reader(ast.NodeVisitor):
 
     def in_checks(self, path) -> bool:
         """Whether the path stands for pdlib.checks or something that belongs to it."""
-        dotted = _dotted(path)
+        dotted = dotted_name(path)
         if dotted == "pdlib.checks" or dotted.startswith(("pdlib.checks.", "pdlib.checks[")):
             return True
         for end in range(len(path), 0, -1):
             obj = self.resolve(path[:end])
-            if obj is not _MISSING:
+            if obj is not MISSING:
                 return obj is checks.CATALOGUE or _of(obj, "pdlib.checks")
         return False
 
     def forbidden_as(self, path: tuple):
         """(exercise, note) for each exercise that forbids what ``path`` stands for."""
-        dotted, obj = _dotted(path), self.resolve(path)
+        dotted, obj = dotted_name(path), self.resolve(path)
         for exercise, name, fobj in self.forbidden:
             if dotted == name or (fobj is not None and obj is fobj):
                 yield exercise, "" if dotted == name else f" (the same object as {name})"
 
     def is_reference(self, path: tuple) -> bool:
         obj = self.resolve(path)
-        return obj is not _MISSING and any(obj is ref for ref in self.references)
+        return obj is not MISSING and any(obj is ref for ref in self.references)
 
     def check(self, node, path) -> None:
         """Flag a forbidden name, a source location or a check's data read at ``node``."""
         if not path:
             return
+        self.watch(node, path)
         verb = "calls" if id(node) in self.called else "uses"
-        shown = _subject(node, path)
+        shown = described(node, path)
         for exercise, same in self.forbidden_as(path):
             self.flag(exercise, node, f"{verb} {shown}{same}, the reference of {exercise}")
         if path[0] != "pdlib":
             return
-        last = path[-1].value if isinstance(path[-1], _Key) else path[-1]
+        last = path[-1].value if isinstance(path[-1], Key) else path[-1]
         if last in _FILE_ATTRS:
             self.flag(None, node, f"reads {shown}, which locates pdlib's source files")
         elif last in _CHECK_DATA and self.in_checks(path[:-1]):
@@ -318,7 +264,7 @@ class _Reader(ast.NodeVisitor):
         """Flag a change to pdlib (to its checks in particular) through ``path``."""
         if path and path[0] == "pdlib":
             what = "the checks" if self.in_checks(path[:-1]) or self.in_checks(path) else "pdlib"
-            self.flag(None, node, f"{verb} {_subject(node, path)}, which changes {what}")
+            self.flag(None, node, f"{verb} {described(node, path)}, which changes {what}")
 
     def special_call(self, node: ast.Call) -> None:
         """Flag calls that read pdlib's sources or change pdlib."""
@@ -327,14 +273,15 @@ class _Reader(ast.NodeVisitor):
         chain = ast.unparse(callee) if isinstance(callee, ast.Attribute) else name
         owner = self.path(callee.value) if isinstance(callee, ast.Attribute) else None
         target = node.args[0] if node.args else None
-        text = _literal(target)
+        text = literal_value(target)
         where = tuple(text.split(".")) if isinstance(text, str) else self.path(target) if target else None
         into_pdlib = bool(where) and where[0] == "pdlib"
         if func and len(func) == 2 and func[0] == "inspect" and func[1] in _INSPECT and into_pdlib:
-            self.flag(None, node, f"calls inspect.{func[1]} on {_subject(target, where)}, "
+            self.flag(None, node, f"calls inspect.{func[1]} on {described(target, where)}, "
                                   f"which reads pdlib's source")
         elif func and (func[:2] == ("importlib", "resources") or func in _FINDERS) and into_pdlib:
-            self.flag(None, node, f"calls {_dotted(func)} on {_dotted(where)}, which reads pdlib's files")
+            self.flag(None, node, f"calls {dotted_name(func)} on {dotted_name(where)}, "
+                                  "which reads pdlib's files")
         elif name in _SETTERS and name.startswith("__") and owner and owner[0] == "pdlib":
             self.changes(callee.value, owner, f"calls {name} of")
         elif (name in _SETTERS or "patch" in chain.split(".")) and into_pdlib:
@@ -343,12 +290,17 @@ class _Reader(ast.NodeVisitor):
             self.changes(callee.value, owner, f"calls {name} on")
 
     def visit_Name(self, node: ast.Name) -> None:
+        if node.id in _SHELL_NAMES:
+            self.concern(node, node.id, f"uses {node.id}, which reaches the kernel's internals")
         if isinstance(node.ctx, ast.Load):
             self.check(node, self.lookup(node.id))
         else:
             self.bind(node.id, None)
 
     def visit_Attribute(self, node) -> None:
+        if isinstance(node, ast.Attribute) and node.attr in review.ATTRIBUTES:
+            self.concern(node, node.attr, f"uses the attribute {node.attr}, which leads to the "
+                                          "internals of frames, functions or classes")
         if isinstance(node.ctx, ast.Load):
             self.check(node, self.path(node))
         else:
@@ -358,15 +310,24 @@ class _Reader(ast.NodeVisitor):
     visit_Subscript = visit_Attribute
 
     def visit_Call(self, node: ast.Call) -> None:
+        if self.magic(node):
+            return
+        self.allow_check_call(node)
+        self.by_name(node)
         self.special_call(node)
         self.called.add(id(node.func))
         self.check(node, self.call_path(node))
         self.generic_visit(node)
 
     def visit_Constant(self, node) -> None:
-        """Strings, f-strings too (their holes as ``*``), that name an exercise notebook."""
+        """Strings, f-strings too (their holes as ``*``), that name an exercise notebook or an
+        internal attribute."""
         text = "".join(v.value if isinstance(getattr(v, "value", None), str) else "*"
                        for v in getattr(node, "values", [node]))
+        attribute = review.named_attribute(node.value) if isinstance(node, ast.Constant) \
+            and isinstance(node.value, str) else ""
+        if attribute:
+            self.concern(node, attribute, f"names the attribute {attribute} in a string")
         if self.notebook_string(text):
             self.flag(None, node, f"names an exercise notebook of the course ({text[:80]!r})")
         elif isinstance(node, ast.JoinedStr):
@@ -418,9 +379,11 @@ class _Reader(ast.NodeVisitor):
             if part is not None:
                 self.visit(part)
         self.bind(node.name, None)
+        if node.name in _SHELL_NAMES:
+            self.concern(node, node.name, f"defines {node.name}, a name of the kernel's shell")
         self.body_of(node)
         if len(self.scopes) == 1:
-            self.deferred.append((self.cell, node))
+            self.deferred.append((self.cell, self.label, self.quiet, node))
 
     visit_AsyncFunctionDef = visit_ClassDef = visit_FunctionDef
 
@@ -429,20 +392,26 @@ class _Reader(ast.NodeVisitor):
             parts = tuple(alias.name.split("."))
             self.bind(alias.asname or parts[0], parts if alias.asname else parts[:1])
             self.imported(node, parts, alias.asname)
+            self.import_path(node, parts)
 
     def visit_ImportFrom(self, node: ast.ImportFrom) -> None:
         module = tuple(node.module.split(".")) if node.module and not node.level else None
         for alias in node.names:
             if alias.name == "*":
                 self.star(node, module)
+                if module:
+                    self.import_path(node, module)
             elif module is None:
                 self.bind(alias.asname or alias.name, None)
             else:
                 self.bind(alias.asname or alias.name, module + (alias.name,))
                 self.imported(node, module + (alias.name,), alias.asname)
+                self.import_path(node, module + (alias.name,))
+            if alias.name in _SHELL_NAMES or alias.asname in _SHELL_NAMES:
+                self.concern(node, "get_ipython", "binds a name of the kernel's shell")
 
     def imported(self, node, parts: tuple, asname: str | None) -> None:
-        shown = _dotted(parts) + (f" (as {asname})" if asname else "")
+        shown = dotted_name(parts) + (f" (as {asname})" if asname else "")
         for exercise, same in self.forbidden_as(parts):
             self.flag(exercise, node, f"imports {shown}{same}, the reference of {exercise}")
         if self.is_reference(parts):
@@ -455,8 +424,9 @@ class _Reader(ast.NodeVisitor):
         for name in getattr(obj, "__all__", None) or [n for n in vars(obj) if not n.startswith("_")]:
             self.bind(name, module + (name,))
             for exercise, _ in self.forbidden_as(module + (name,)):
-                self.flag(exercise, node, f"imports * from {_dotted(module)}, which brings in "
-                                          f"{_dotted(module + (name,))}, the reference of {exercise}")
+                self.flag(exercise, node, f"imports * from {dotted_name(module)}, which brings in "
+                                          f"{dotted_name(module + (name,))}, "
+                                          f"the reference of {exercise}")
 
     def target(self, node, path=None, each=None) -> None:
         """Bind the names of an assignment target to ``path`` (``each`` inside a tuple)."""
@@ -474,7 +444,7 @@ class _Reader(ast.NodeVisitor):
                 and iterable.func.attr in ("values", "items", "keys") and not iterable.args:
             iterable = iterable.func.value
         base = self.path(iterable)
-        element = base + (_Key(),) if base else None
+        element = base + (Key(),) if base else None
         self.target(target, element, element)
 
     def visit_Assign(self, node) -> None:
@@ -500,15 +470,30 @@ class _Reader(ast.NodeVisitor):
 
     visit_AsyncFor = visit_For
 
-    def read_cell(self, cell: int, source: str) -> None:
+    def read_cell(self, cell: int, source: str, count: int | None) -> None:
+        """Read one cell (index ``cell``, execution count ``count``) as IPython runs it."""
         self.cell, self.called = cell, set()
-        tree, magics = parse_cell(source)
-        for line, text in magics:
-            if self.notebook_string(text):
-                self.flag(None, types.SimpleNamespace(lineno=line), "names an exercise notebook of the "
-                          f"course in an IPython line ({text.strip()[:80]!r})")
-        if tree is None:
+        self.label = cell_label(count, source)
+        self.quiet = review.is_install_cell(source)  # its bindings count, nothing else of it
+        try:
+            self.read_tree(source)
+        finally:
+            self.quiet = False
+
+    def read_tree(self, source: str) -> None:
+        self.parsed = parsed = read_cell(source)
+        if parsed.embedded:  # keep their nodes alive, so that their ids stay theirs
+            self.read.append(parsed)
+            self.embedded.update(parsed.embedded)
+        if parsed.tree is None:
+            self.concern(types.SimpleNamespace(lineno=parsed.error_line), "could not be read",
+                         f"could not be read as Python, even as IPython runs it ({parsed.error})")
             return
+        magic = automagic_name(parsed, set(self.scopes[0]))
+        if magic:
+            self.concern(parsed.tree, f"%{magic}", f"runs %{magic} as a magic (a one-line cell "
+                                                    f"that starts with its name)")
+        tree = parsed.tree
         try:
             self.visit(tree)
         except RecursionError:  # nested too deeply to walk recursively: every node, flatly
@@ -520,13 +505,16 @@ class _Reader(ast.NodeVisitor):
                     elif isinstance(node, (ast.Name, ast.Attribute, ast.Subscript, ast.Call)):
                         self.check(node, self.path(node))
 
-    def finish(self) -> list[Flag]:
-        """Read the notebook's functions and classes again with its final bindings; the flags."""
-        for cell, node in self.deferred:
-            self.cell, self.called = cell, set()
+    def finish(self) -> tuple[list[Flag], list[Concern]]:
+        """Read the notebook's functions and classes again with its final bindings; the flags
+        and the concerns."""
+        for cell, label, quiet, node in self.deferred:
+            self.cell, self.label, self.quiet, self.called = cell, label, quiet, set()
             with contextlib.suppress(RecursionError):
                 self.body_of(node)
-        return sorted(dict.fromkeys(self.flags), key=lambda f: (f.cell, f.line))
+        self.quiet = False
+        return (sorted(dict.fromkeys(self.flags), key=lambda f: (f.cell, f.line)),
+                sorted(self.concerns, key=lambda c: (c.cell, c.line)))
 
 
 def find_copying(cells: Sequence[str | tuple[int, str]], forbidden: dict[str, tuple[str, ...]],
@@ -562,12 +550,49 @@ def find_copying(cells: Sequence[str | tuple[int, str]], forbidden: dict[str, tu
     ...          "pdlib.checks.steady_state(steady_state)"]
     >>> for flag in find_copying(cells, {"steady_state": ("pdlib.model.steady_state",)}):
     ...     print(flag.exercise, "|", flag.reason)
-    steady_state | cell 1, line 2 calls pdlib.model.steady_state (as pm.steady_state), the reference of steady_state
+    steady_state | In [2] (def steady_state(m, k, b, x_d, v_d):), line 2 calls \
+pdlib.model.steady_state (as pm.steady_state), the reference of steady_state
     >>> find_copying(["x = 2 * np.sqrt(k * m)"], {"critical_damping": ("pdlib.model.critical_damping",)})
     []
     """
+    return examine(cells, forbidden, exercise_stems)[0]
+
+
+def find_review(cells: Sequence[str | tuple[int, str]],
+                exercise_stems: Iterable[str] = ()) -> list[Concern]:
+    """The constructs of a notebook that send it to review (see :mod:`pdlib.exercises.review`),
+    in the order of cells and lines, one per construct and line; arguments as for
+    :func:`find_copying`.
+
+    Examples
+    --------
+    >>> for c in find_review(["import sys", "def f():\\n    return sys._getframe(1).f_globals"]):
+    ...     print(c.reason)
+    In [2] (def f():), line 2 uses the attribute f_globals, which leads to the internals of \
+frames, functions or classes
+    In [2] (def f():), line 2 uses sys._getframe, which reads other frames
+    """
+    return examine(cells, {}, exercise_stems)[1]
+
+
+def examine(cells: Sequence[str | tuple[int, str]], forbidden: dict[str, tuple[str, ...]],
+            exercise_stems: Iterable[str] = ()) -> tuple[list[Flag], list[Concern]]:
+    """Both readings of a notebook at once: :func:`find_copying` and :func:`find_review`.
+
+    Returns ``(flags, concerns)``. Each cell is named by the execution count it gets when the
+    notebook runs from the top (the code cells that are not blank, counted from 1).
+    """
     reader = _Reader(forbidden, tuple(exercise_stems))
+    count = read = 0
     for position, cell in enumerate(cells):
         index, source = cell if isinstance(cell, tuple) else (position, cell)
-        reader.read_cell(index, source)
+        count += bool(source.strip())
+        read += len(source)
+        if read > READ_CHARS:
+            reader.cell, reader.label = index, cell_label(count, source)
+            reader.concern(types.SimpleNamespace(lineno=1), "not read",
+                           f"was not read, nor any cell after it: the notebook's code is longer "
+                           f"than the {READ_CHARS:,} characters the grader reads")
+            break
+        reader.read_cell(index, source, count if source.strip() else None)
     return reader.finish()

@@ -6,13 +6,15 @@ and one per checked question it asks (:mod:`pdlib.checks.questions`), scored ali
 the notebook, its exercises in the catalogue's order and then its questions.
 The writers here take that report:
 
-- :func:`table`: the printed gradebook, one row per student, then the flagged solutions, the
-  notebooks that did not run to the end, the seed and how the sandbox held;
+- :func:`table`: the printed gradebook, one row per student, then the notebooks that did not
+  run to the end, the flagged solutions, the constructs listed for review, the seed and how the
+  sandbox held;
 - :func:`write_json`: everything, for programs;
 - :func:`write_junit`: one test suite per notebook, one test case per exercise;
 - :func:`pdlib.exercises.gradebooks.write_csv`: the gradebook, one row per student, and the
   gradebooks of Canvas and Moodle;
-- :func:`write_feedback`: per submission, the executed notebook and an HTML page to hand back.
+- :func:`write_feedback`: per submission, the executed notebook and an HTML page to hand back,
+  which works offline.
 
 When a student hands in several copies of one exercise notebook, the latest counts (the LMS
 attempt number where the file name has one, then the file's modification time; see
@@ -38,12 +40,12 @@ from ..checks import questions
 
 #: Symbols of the exercise statuses in the printed table.
 SYMBOLS = {"passed": "✔", "failed": "✘", "not attempted": "…", "error": "!", "flagged": "⚑",
-           "overridden": "✎"}
+           "overridden": "✎", "review": "⚠"}
 #: How a student's copies of one exercise notebook are chosen from.
 COPIES = ("latest", "best")
 
 #: Which status shows for a student when two copies of a notebook score the same.
-_RANK = {"passed": 4, "flagged": 3, "failed": 2, "not attempted": 1, "error": 0}
+_RANK = {"passed": 5, "review": 4, "flagged": 3, "failed": 2, "not attempted": 1, "error": 0}
 _EXERCISE_KEYS = ("status", "message", "points", "max_points", "flags")
 
 
@@ -64,6 +66,9 @@ class ExerciseResult:
     override : dict or None
         An instructor's override (:mod:`pdlib.exercises.overrides`): ``points``, ``comment``
         and the ``status`` and ``points`` the grader had given; ``None`` without one.
+    review : list of str
+        Why the notebook is listed for review (status ``review``: scored as judged, for an
+        instructor to read); empty when it is not.
     """
 
     status: str
@@ -72,17 +77,19 @@ class ExerciseResult:
     max_points: int = 1
     flags: list[str] = field(default_factory=list)
     override: dict | None = None
+    review: list[str] = field(default_factory=list)
 
     def __getitem__(self, key: str):
         """``result["status"]`` and the like: the fields by their names in the JSON report."""
-        if key not in (*_EXERCISE_KEYS, "override"):
+        if key not in (*_EXERCISE_KEYS, "override", "review"):
             raise KeyError(key)
         return getattr(self, key)
 
     def to_dict(self) -> dict:
         """The exercise as JSON-ready data."""
         out = {"status": self.status, "message": self.message, "points": self.points,
-               "max_points": self.max_points, "flags": list(self.flags)}
+               "max_points": self.max_points, "flags": list(self.flags),
+               "review": list(self.review)}
         if self.override is not None:
             out["override"] = dict(self.override)
         return out
@@ -90,7 +97,8 @@ class ExerciseResult:
     @classmethod
     def from_dict(cls, data: dict) -> "ExerciseResult":
         """The inverse of :meth:`to_dict`."""
-        return cls(**{k: data[k] for k in _EXERCISE_KEYS}, override=data.get("override"))
+        return cls(**{k: data[k] for k in _EXERCISE_KEYS}, override=data.get("override"),
+                   review=list(data.get("review", [])))
 
 
 @dataclass
@@ -134,6 +142,9 @@ class NotebookResult:
     counted : bool
         Whether this copy is the one that counts for its student and exercise notebook
         (set by :meth:`Report.count`).
+    review : list of str
+        Why the notebook is listed for review: each construct with its cell and line (see
+        :mod:`pdlib.exercises.review`); empty when nothing is.
     """
 
     path: str
@@ -151,6 +162,7 @@ class NotebookResult:
     attempt: int | None = None
     mtime: float = 0.0
     counted: bool = True
+    review: list[str] = field(default_factory=list)
 
     def items(self) -> dict[str, ExerciseResult]:
         """Every graded item: the exercises, then the questions."""
@@ -174,7 +186,8 @@ class NotebookResult:
                 "max_points": self.max_points, "name": self.name, "late": self.late,
                 "attempt": self.attempt, "mtime": self.mtime, "counted": self.counted,
                 "exercises": {name: e.to_dict() for name, e in self.exercises.items()},
-                "questions": {name: e.to_dict() for name, e in self.questions.items()}}
+                "questions": {name: e.to_dict() for name, e in self.questions.items()},
+                "review": list(self.review)}
 
     @classmethod
     def from_dict(cls, data: dict) -> "NotebookResult":
@@ -186,7 +199,8 @@ class NotebookResult:
                               for k, v in data.get("questions", {}).items()},
                    name=data.get("name", ""), late=bool(data.get("late", False)),
                    attempt=data.get("attempt"), mtime=float(data.get("mtime", 0.0)),
-                   counted=bool(data.get("counted", True)))
+                   counted=bool(data.get("counted", True)),
+                   review=list(data.get("review", [])))
 
 
 @dataclass
@@ -286,6 +300,11 @@ class Report:
         return [{"path": nb.path, "student": nb.student, "exercise": name, "reason": reason}
                 for nb in self.notebooks for name, ex in nb.items().items() for reason in ex.flags]
 
+    def reviewed(self) -> list[dict[str, str]]:
+        """Every reason for review of the run: ``{"path", "student", "reason"}``."""
+        return [{"path": nb.path, "student": nb.student, "reason": reason}
+                for nb in self.notebooks for reason in nb.review]
+
     def summary(self) -> dict[str, int]:
         """How many exercises and questions, over all submissions, have each status."""
         return {s: sum(e.status == s for nb in self.notebooks for e in nb.items().values())
@@ -303,7 +322,8 @@ class Report:
                 "copies": self.copies, "notes": list(self.notes),
                 "overrides": [dict(o) for o in self.overrides],
                 "notebooks": [nb.to_dict() for nb in self.notebooks],
-                "students": students, "flagged": self.flagged(), "summary": self.summary()}
+                "students": students, "flagged": self.flagged(), "review": self.reviewed(),
+                "summary": self.summary()}
 
     @classmethod
     def from_dict(cls, data: dict) -> "Report":
@@ -334,8 +354,8 @@ def table(report: Report) -> str:
     -------
     str
         One row per student (points, then each exercise's status symbol and points), then the
-        notebooks that did not run to the end, the flagged solutions, the counts, the seed and
-        the sandbox.
+        notebooks that did not run to the end, the flagged solutions, the constructs listed for
+        review, the counts, the seed and the sandbox.
     """
     names, best, students = report.exercise_names(), report.best(), report.students()
     display, late = report.names(), {s for (s, _), nb in report.counted().items() if nb.late}
@@ -386,6 +406,11 @@ def table(report: Report) -> str:
                   for o in report.overrides]
     if report.notes:
         lines += ["", "Notes on the submissions:"] + [f"  {n}" for n in report.notes]
+    reviewed = report.reviewed()
+    if reviewed:
+        lines += ["", f"Listed for review ({len(reviewed)}; scored as judged, for you to read):"]
+        lines += [f"  {_relative(r['path'], root)} [{r['student']}]: {r['reason']}"
+                  for r in reviewed]
     lines += ["", ", ".join(f"{v} {k}" for k, v in report.summary().items())
               + f" ({len(report.notebooks)} notebooks, {len(best)} students)",
               f"seed: {report.seed} (repeat this run with --seed {report.seed})",
@@ -409,13 +434,16 @@ def write_json(report: Report, path) -> None:
 def write_junit(report: Report, path) -> None:
     """Write a JUnit XML report: a test suite per notebook, a test case per exercise and question.
 
-    ``failed`` and ``flagged`` are failures, ``error`` errors and ``not attempted`` skipped.
+    ``failed`` and ``flagged`` are failures, ``error`` errors and ``not attempted`` skipped;
+    ``review`` is a failure when it earned less than its points (its reasons are in the message).
     """
     suites = ET.Element("testsuites", name="pdlib exercises")
     for nb in report.notebooks:
         ex = nb.items()
         suite = ET.SubElement(suites, "testsuite", name=nb.path, tests=str(len(ex)),
-                              failures=str(sum(e.status in ("failed", "flagged") for e in ex.values())),
+                              failures=str(sum(e.status in ("failed", "flagged") or (
+                                  e.status == "review" and e.points < e.max_points)
+                                  for e in ex.values())),
                               errors=str(sum(e.status == "error" for e in ex.values())),
                               skipped=str(sum(e.status == "not attempted" for e in ex.values())),
                               time=f"{nb.seconds:.3f}")
@@ -426,6 +454,8 @@ def write_junit(report: Report, path) -> None:
             case = ET.SubElement(suite, "testcase", classname=Path(nb.path).stem, name=name)
             tag = {"failed": "failure", "flagged": "failure", "error": "error",
                    "not attempted": "skipped"}.get(e.status)
+            if e.status == "review" and e.points < e.max_points:
+                tag = "failure"
             if tag:
                 first = e.message.splitlines()[0] if e.message else ""
                 ET.SubElement(case, tag, message=_xml_text(first)).text = _xml_text(e.message)
@@ -452,7 +482,8 @@ def feedback_header(nb: NotebookResult) -> str:
     esc = html.escape
     rows = "".join(
         f"<tr><td><code>{esc(name)}</code></td><td>{esc(SYMBOLS.get(e.status, '?'))} {esc(e.status)}</td>"
-        f"<td>{e.points}/{e.max_points}</td><td><pre>{esc(e.message)}</pre></td></tr>"
+        f"<td>{e.points}/{e.max_points}</td>"
+        f"<td><pre>{esc(_cut(e.message, MESSAGE_CHARS))}</pre></td></tr>"
         for name, e in nb.items().items())
     note = f"<p>{esc(nb.status)}: {esc(nb.note)}</p>" if nb.note or nb.status != "completed" else ""
     return (f'<div class="pdlib-feedback" style="margin:1em;padding:1em;border:2px solid #888">'
@@ -462,12 +493,105 @@ def feedback_header(nb: NotebookResult) -> str:
             f"<th>points</th><th>message</th></tr>{rows}</table></div>")
 
 
+#: Characters of one output (a stream, a text or HTML result) shown on a feedback page.
+OUTPUT_CHARS = 20_000
+#: Outputs of one cell shown on a feedback page; the rest are counted.
+OUTPUTS_PER_CELL = 30
+#: Bytes of one image shown on a feedback page (base64 text).
+IMAGE_CHARS = 2 * 1024**2
+#: Characters of one item's message in a feedback page's header.
+MESSAGE_CHARS = 5_000
+_REMOTE = re.compile(r"^\s*(?:[a-z][a-z0-9+.-]*:)?//", re.I)
+
+
+def _cut(text: str, limit: int) -> str:
+    if len(text) <= limit:
+        return text
+    return text[:limit] + f"\n… ({len(text) - limit} more characters not shown)"
+
+
+def shown_notebook(node: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    """A copy of an executed notebook with its long outputs cut, for a feedback page.
+
+    A stream or text output keeps its first :data:`OUTPUT_CHARS` characters, a cell its first
+    :data:`OUTPUTS_PER_CELL` outputs, an image up to :data:`IMAGE_CHARS`; what is cut is said.
+    """
+    node = nbformat.from_dict(json.loads(json.dumps(node)))
+    for cell in node.cells:
+        outputs = cell.get("outputs") if cell.get("cell_type") == "code" else None
+        if not outputs:
+            continue
+        if len(outputs) > OUTPUTS_PER_CELL:
+            more = len(outputs) - OUTPUTS_PER_CELL
+            del outputs[OUTPUTS_PER_CELL:]
+            outputs.append(nbformat.v4.new_output(
+                "stream", name="stdout", text=f"… ({more} more outputs not shown)\n"))
+        for out in outputs:
+            if out.get("output_type") == "stream":
+                out["text"] = _cut("".join(out.get("text", "")), OUTPUT_CHARS)
+            elif out.get("output_type") == "error":
+                out["traceback"] = [_cut(line, OUTPUT_CHARS)
+                                    for line in out.get("traceback", [])[-50:]]
+            data = out.get("data")
+            if not isinstance(data, dict):
+                continue
+            for mime in list(data):
+                value = data[mime] if isinstance(data[mime], str) else "".join(data[mime]) \
+                    if isinstance(data[mime], list) else json.dumps(data[mime])
+                if mime.startswith("image/") and len(value) > IMAGE_CHARS:
+                    del data[mime]
+                    data.setdefault("text/plain", f"(an image of {len(value)} bytes, not shown)")
+                elif mime == "text/html" and len(value) > OUTPUT_CHARS:
+                    del data[mime]  # cut HTML would be broken markup: its text stands for it
+                elif not mime.startswith("image/") and len(value) > OUTPUT_CHARS:
+                    data[mime] = _cut(value, OUTPUT_CHARS)
+    return node
+
+
+def offline_page(page: str) -> str:
+    """``page`` with nothing left that a browser would fetch from elsewhere.
+
+    nbconvert's page loads require.js, MathJax and mermaid from a CDN; every ``<script>`` goes
+    (a feedback page needs none, and math stays as TeX), as does every stylesheet or frame from
+    another address. A link to another address keeps its text, and shows the address in its
+    ``title``; any other ``src`` or ``href`` to one is dropped.
+    """
+    from bs4 import BeautifulSoup, Comment  # nbconvert's own dependency
+
+    soup = BeautifulSoup(page, "html.parser")
+    for tag in soup.find_all(["script", "iframe", "object", "embed", "base"]):
+        tag.decompose()
+    for comment in soup.find_all(string=lambda text: isinstance(text, Comment)):
+        comment.extract()
+    for tag in soup.find_all(True):
+        for attr in [a for a in tag.attrs if a.lower() in ("src", "href", "srcset", "action",
+                                                             "poster", "data", "formaction")]:
+            value = tag.attrs[attr]
+            value = " ".join(value) if isinstance(value, list) else str(value)
+            if _REMOTE.match(value) or attr.lower() == "srcset":
+                if tag.name == "link":
+                    tag.decompose()
+                    break
+                if tag.name == "a" and attr.lower() == "href":
+                    tag["title"] = value
+                del tag.attrs[attr]
+    for style in soup.find_all("style"):
+        text = style.string or ""
+        if re.search(r"url\(\s*['\"]?\s*(?:[a-z]+:)?//|@import", text, re.I):
+            style.string = re.sub(r"@import[^;]*;", "",
+                                  re.sub(r"url\(\s*['\"]?\s*(?:[a-z]+:)?//[^)]*\)", "none",
+                                         text, flags=re.I), flags=re.I)
+    return str(soup)
+
+
 def write_feedback(report: Report, folder) -> list[Path]:
     """Write, per submission, ``folder/<student>/<notebook>.ipynb`` and ``.html``.
 
     The notebook is the submission as it ran, with its outputs; the HTML page (nbconvert) shows
-    it under a header with each exercise's status, points and message. A student's second copy
-    of a notebook gets ``-2`` after its name. Returns the paths written.
+    it, its long outputs cut (:func:`shown_notebook`), under a header with each exercise's
+    status, points and message. The page works offline: nothing in it loads from another
+    address (:func:`offline_page`), and math shows as TeX. A student's second copy of a
+    notebook gets ``-2`` after its name. Returns the paths written.
     """
     from nbconvert import HTMLExporter  # slow to import; only needed here
 
@@ -493,13 +617,13 @@ def write_feedback(report: Report, folder) -> list[Path]:
             (target / f"{name}.ipynb").write_text(nb.executed, encoding="utf-8")
             written.append(target / f"{name}.ipynb")
         try:
-            body, _ = exporter.from_notebook_node(node)
+            body, _ = exporter.from_notebook_node(shown_notebook(node))
         except Exception as exc:
             body = (f"<html><body><p>The notebook could not be shown: "
                     f"{html.escape(type(exc).__name__)}</p></body></html>")
         match = re.search(r"<body[^>]*>", body)
         at = match.end() if match else 0
-        page = body[:at] + feedback_header(nb) + body[at:]
+        page = offline_page(body[:at] + feedback_header(nb) + body[at:])
         (target / f"{name}.html").write_text(page, encoding="utf-8")
         written.append(target / f"{name}.html")
     return written
