@@ -38,7 +38,7 @@ ZETAS = [0.0, 0.3, 1.0 - 1e-6, 1.0 - 1e-9, 1.0, 1.0 + 1e-9, 1.0 + 1e-6, 2.5, 60.
 
 def constants() -> dict:
     """pdlib's values that the lab's core needs, by the names ``core.js`` reads."""
-    from pdlib import model, settling, stability, steps
+    from pdlib import engines, model, settling, stability, steps
 
     return {
         "METHODS": list(steps.METHODS),
@@ -50,6 +50,9 @@ def constants() -> dict:
         "SETTLE_MARGIN": settling._MARGIN,
         "MAX_DOUBLINGS": settling._MAX_DOUBLINGS,
         "MAX_STEPS": inspect.signature(settling.steps_to_settle).parameters["max_steps"].default,
+        "MIN_SMOOTH_TIME": engines.MIN_SMOOTH_TIME,
+        "RATIONAL_COEFFICIENTS": list(engines.RATIONAL_COEFFICIENTS),
+        "DECAYS": list(engines.DECAYS),
     }
 
 
@@ -226,6 +229,111 @@ def _regime_goldens():
     return out
 
 
+#: Frame rates (Hz) of the SmoothDamp cases, and their smooth times (s), down to below the floor.
+FRAME_RATES = (30, 60, 144)
+SMOOTH_TIMES = (0.05, 0.3, 1.0, 2.5, 5e-5)
+
+
+def _snaps(xs, vs, targets, smooth_time, dt, max_speed, decay):
+    """Frames (from 1) at which the guard acted: the step taken from the run's own state with the
+    guard off differs from the run's next state."""
+    from pdlib import engines
+
+    out = []
+    for n, g in enumerate(targets):
+        x, v = engines.smooth_damp_run(xs[n], vs[n], [g], smooth_time, dt, max_speed,
+                                       decay=decay, guard=False)
+        if (x[1], v[1]) != (xs[n + 1], vs[n + 1]):
+            out.append(n + 1)
+    return out
+
+
+def smooth_damp_run_cases() -> list[dict]:
+    """Arguments of ``smooth_damp_run``: several smooth times at 30, 60 and 144 Hz, from rest and
+    thrown at the target (the guard fires), a speed limit that clamps, the exact decay and no
+    guard, and targets that move (a ramp, a swing, keyframes)."""
+    rng = np.random.default_rng(24)
+    cases = []
+    for hz in FRAME_RATES:
+        dt = 1.0 / hz
+        frames = int(1.5 * hz)
+        for smooth_time in SMOOTH_TIMES:
+            for v0 in (0.0, -12.0, 3.0):  # at rest, thrown at the target, moving away
+                for decay, guard in (("rational", True), ("exact", True), ("rational", False)):
+                    cases.append(dict(current=1.0, velocity=v0, targets=[0.0] * frames,
+                                      smooth_time=smooth_time, dt=dt, decay=decay, guard=guard))
+            for max_speed in (0.0, 0.4, 2.0):  # the clamp acts
+                cases.append(dict(current=-2.0, velocity=0.5, targets=[1.5] * frames,
+                                  smooth_time=smooth_time, dt=dt, max_speed=max_speed))
+        times = np.arange(1, frames + 1) * dt
+        for smooth_time in (0.1, 0.3):
+            cases.append(dict(current=0.0, velocity=0.0, targets=(2.0 * times).tolist(),
+                              smooth_time=smooth_time, dt=dt))
+            cases.append(dict(current=0.0, velocity=0.0,
+                              targets=np.sin(2.0 * np.pi * times).tolist(),
+                              smooth_time=smooth_time, dt=dt, max_speed=5.0))
+            keys = np.repeat(rng.uniform(-1.0, 1.0, 5), -(-frames // 5))[:frames]
+            cases.append(dict(current=0.3, velocity=-1.0, targets=keys.tolist(),
+                              smooth_time=smooth_time, dt=dt, guard=False))
+    # on the target with a velocity (the guard's comparison at equality), and at rest on it
+    for velocity in (3.0, -3.0, 0.0):
+        cases.append(dict(current=0.5, velocity=velocity, targets=[0.5] * 20, smooth_time=0.3,
+                          dt=1.0 / 60))
+    # a frame far longer than the smooth time: the rational decay's large-step regime
+    cases.append(dict(current=1.0, velocity=0.0, targets=[0.0] * 10, smooth_time=0.02, dt=0.5))
+    return cases
+
+
+def _smooth_damp_run_golden(case):
+    from pdlib import engines
+
+    args = dict(case)
+    targets = args.pop("targets")
+    x, v = engines.smooth_damp_run(args.pop("current"), args.pop("velocity"), targets,
+                                   args.pop("smooth_time"), args.pop("dt"), **args)
+    snaps = _snaps(x, v, targets, case["smooth_time"], case["dt"], case.get("max_speed", np.inf),
+                   case.get("decay", "rational")) if case.get("guard", True) else []
+    free = dict(case, max_speed=np.inf)
+    xf, _ = engines.smooth_damp_run(free.pop("current"), free.pop("velocity"),
+                                    free.pop("targets"), free.pop("smooth_time"), free.pop("dt"),
+                                    **free)
+    return {"args": case, "x": x, "v": v, "snaps": snaps,
+            "clamped": bool(np.any(xf != x))}
+
+
+def _smooth_damp_goldens():
+    """Single calls of ``smooth_damp``, elementwise over arrays, with and without a speed limit."""
+    from pdlib import engines
+
+    rng = np.random.default_rng(10)
+    out = []
+    for hz in FRAME_RATES:
+        for smooth_time in SMOOTH_TIMES:
+            for max_speed in (np.inf, 1.0):
+                current = rng.uniform(-2.0, 2.0, 12)
+                target = rng.uniform(-2.0, 2.0, 12)
+                velocity = rng.uniform(-30.0, 30.0, 12)
+                args = dict(current=current.tolist(), target=target.tolist(),
+                            velocity=velocity.tolist(), smooth_time=smooth_time, dt=1.0 / hz,
+                            max_speed=max_speed)
+                x, v = engines.smooth_damp(current, target, velocity, smooth_time, 1.0 / hz,
+                                           max_speed)
+                out.append({"args": args, "x": x, "v": v})
+                # one component alone, and an array target for a scalar particle
+                x1, v1 = engines.smooth_damp(current[0], target, velocity[0], smooth_time,
+                                             1.0 / hz, max_speed)
+                out.append({"args": dict(args, current=float(current[0]),
+                                         velocity=float(velocity[0])), "x": x1, "v": v1})
+    return out
+
+
+def _rational_goldens():
+    from pdlib import engines
+
+    xs = np.concatenate([[0.0], np.geomspace(1e-6, 1e3, 40)])
+    return [{"x": float(x), "value": float(engines.rational_decay(x))} for x in xs]
+
+
 def goldens() -> dict:
     """pdlib's answers for the lab's core to match, with the bound they are checked to."""
     return _encode({
@@ -237,6 +345,9 @@ def goldens() -> dict:
         "special": _special_goldens(),
         "response": _response_goldens(),
         "regime": _regime_goldens(),
+        "smooth_damp": _smooth_damp_goldens(),
+        "smooth_damp_run": [_smooth_damp_run_golden(c) for c in smooth_damp_run_cases()],
+        "rational_decay": _rational_goldens(),
     })
 
 

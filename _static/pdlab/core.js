@@ -18,6 +18,10 @@
  *   timeToWithin({eps, x0, v0, m, k, b, x_d, v_d})             -> exact settling time (seconds)
  *   response({t, x0, v0, m, k, b, x_d, v_d})                   -> {x, v} of the exact motion
  *   regime(m, k, b), restingPoint(m, k, b, x_d, v_d), dampingRatio(m, k, b)
+ *   rationalDecay(x)                                           -> the engine's 1/(1+x+0.48x^2+0.235x^3)
+ *   smoothDamp({current, target, velocity, smooth_time, dt, max_speed}) -> {x, v}, elementwise
+ *   smoothDampRun({current, velocity, targets, smooth_time, dt, max_speed, decay, guard})
+ *                                                              -> {t, x, v, snaps} (pdlib.engines)
  *   unchecked: the same computations without argument checks, for the page's own use
  */
 (function (root, factory) {
@@ -42,6 +46,9 @@
   var SETTLE_MARGIN = C.SETTLE_MARGIN; // pdlib.settling._MARGIN
   var MAX_DOUBLINGS = C.MAX_DOUBLINGS; // pdlib.settling._MAX_DOUBLINGS
   var MAX_STEPS = C.MAX_STEPS; // the default max_steps of pdlib.settling.steps_to_settle
+  var MIN_SMOOTH_TIME = C.MIN_SMOOTH_TIME; // pdlib.engines.MIN_SMOOTH_TIME
+  var RATIONAL = C.RATIONAL_COEFFICIENTS.slice(); // pdlib.engines.RATIONAL_COEFFICIENTS
+  var DECAYS = C.DECAYS.slice(); // pdlib.engines.DECAYS
 
   /* ---- argument checks: messages name the argument and the rule, as pdlib's do ---- */
 
@@ -553,6 +560,129 @@
     return decaying(eps, e0, v0, m, k, b);
   }
 
+  /* ---- pdlib.engines: the game engines' SmoothDamp, step for step ---- */
+
+  function rationalUnchecked(x) {
+    return 1.0 / (RATIONAL[0] + x * (RATIONAL[1] + x * (RATIONAL[2] + x * RATIONAL[3])));
+  }
+
+  function rationalDecay(x) {
+    return rationalUnchecked(nonnegative("x", x));
+  }
+
+  /* One call of pdlib.engines._step on numbers: [position, velocity, whether the guard acted]. */
+  function smoothDampUnchecked(current, target, velocity, smoothTime, dt, maxSpeed, decay, guard) {
+    smoothTime = Math.max(MIN_SMOOTH_TIME, smoothTime);
+    var omega = 2.0 / smoothTime;
+    var x = omega * dt;
+    var factor = decay === "rational" ? rationalUnchecked(x) : Math.exp(-x);
+    var change = current - target;
+    var originalTo = target;
+    var maxChange = maxSpeed * smoothTime;
+    change = Math.min(Math.max(change, -maxChange), maxChange); // numpy.clip
+    target = current - change;
+    var temp = (velocity + omega * change) * dt;
+    var newVelocity = (velocity - omega * temp) * factor;
+    var output = target + (change + temp) * factor;
+    var snapped = false; // whether the guard changed the step (not merely held a particle at rest)
+    if (guard && (originalTo - current > 0.0) === (output > originalTo)) {
+      var velocityThere = (originalTo - originalTo) / dt;
+      snapped = output !== originalTo || newVelocity !== velocityThere;
+      output = originalTo;
+      newVelocity = velocityThere;
+    }
+    return [output, newVelocity, snapped];
+  }
+
+  function maxSpeedArg(value) {
+    if (value === undefined) return Infinity;
+    if (typeof value !== "number") {
+      throw new TypeError("max_speed must be a real number >= 0 (Infinity allowed), got " + show(value));
+    }
+    if (isNaN(value) || value < 0) {
+      throw new RangeError("max_speed must be >= 0 (Infinity allowed), got " + String(value));
+    }
+    return value;
+  }
+
+  /* A number or an array of numbers, as a Float64Array (or the number itself). */
+  function numbers(name, value) {
+    if (typeof value === "number") return realNumber(name, value);
+    return target(name, value, value && value.length);
+  }
+
+  function smoothDamp(opts) {
+    options("smoothDamp", opts, ["current", "target", "velocity", "smooth_time", "dt"], ["max_speed"]);
+    var cur = numbers("current", opts.current), tgt = numbers("target", opts.target);
+    var vel = numbers("velocity", opts.velocity);
+    var st = nonnegative("smooth_time", opts.smooth_time), dt = positive("dt", opts.dt);
+    var ms = maxSpeedArg(opts.max_speed);
+    var size = -1;
+    [["current", cur], ["target", tgt], ["velocity", vel]].forEach(function (pair) {
+      var v = pair[1];
+      if (typeof v === "number" || v.length === 1) return;
+      if (size >= 0 && v.length !== size) {
+        throw new RangeError(pair[0] + " must have the length of the other arrays (" + size +
+                             ") or be a number; got length " + v.length);
+      }
+      size = v.length;
+    });
+    var at = function (v, i) { return typeof v === "number" ? v : v.length === 1 ? v[0] : v[i]; };
+    if (size < 0) {
+      var r = smoothDampUnchecked(at(cur, 0), at(tgt, 0), at(vel, 0), st, dt, ms, "rational", true);
+      return { x: r[0], v: r[1] };
+    }
+    var xs = [], vs = [];
+    for (var i = 0; i < size; i++) {
+      var s = smoothDampUnchecked(at(cur, i), at(tgt, i), at(vel, i), st, dt, ms, "rational", true);
+      xs.push(s[0]);
+      vs.push(s[1]);
+    }
+    return { x: xs, v: vs };
+  }
+
+  /* pdlib.engines.smooth_damp_run for one particle: frame n (from 1) aims at targets[n - 1] (or a
+   * fixed target, a number). snaps lists the frames at which the guard changed the step. */
+  function smoothDampRunUnchecked(current, velocity, targets, frames, smoothTime, dt, maxSpeed,
+                                  decay, guard) {
+    var t = new Float64Array(frames + 1), x = new Float64Array(frames + 1);
+    var v = new Float64Array(frames + 1), snaps = [];
+    x[0] = current;
+    v[0] = velocity;
+    var fixedTarget = typeof targets === "number";
+    for (var n = 0; n < frames; n++) {
+      var g = fixedTarget ? targets : targets[n];
+      var r = smoothDampUnchecked(x[n], g, v[n], smoothTime, dt, maxSpeed, decay, guard);
+      x[n + 1] = r[0];
+      v[n + 1] = r[1];
+      if (r[2]) snaps.push(n + 1);
+    }
+    for (var i = 0; i <= frames; i++) t[i] = i * dt;
+    return { t: t, x: x, v: v, snaps: snaps };
+  }
+
+  function smoothDampRun(opts) {
+    options("smoothDampRun", opts, ["current", "velocity", "targets", "smooth_time", "dt"],
+            ["max_speed", "decay", "guard"]);
+    var cur = realNumber("current", opts.current), vel = realNumber("velocity", opts.velocity);
+    if (!isArrayLike(opts.targets) || opts.targets.length === 0) {
+      throw new RangeError("targets must be an array with one target per frame, at least one; got " +
+                           show(opts.targets));
+    }
+    var targets = target("targets", opts.targets, opts.targets.length);
+    if (typeof targets === "number") targets = [targets];
+    var st = nonnegative("smooth_time", opts.smooth_time), dt = positive("dt", opts.dt);
+    var ms = maxSpeedArg(opts.max_speed);
+    var decay = opts.decay === undefined ? "rational" : opts.decay;
+    if (DECAYS.indexOf(decay) < 0) {
+      throw new RangeError("decay must be one of " + DECAYS.join(", ") + "; got " + show(decay));
+    }
+    var guard = opts.guard === undefined ? true : opts.guard;
+    if (typeof guard !== "boolean") throw new TypeError("guard must be true or false, got " + show(guard));
+    var r = smoothDampRunUnchecked(cur, vel, targets, targets.length, st, dt, ms, decay, guard);
+    return { t: Array.from(r.t), x: Array.from(r.x), v: Array.from(r.v), snaps: r.snaps };
+  }
+
   return {
     METHODS: METHODS,
     simulate: simulate,
@@ -564,6 +694,10 @@
     regime: regime,
     restingPoint: restingPoint,
     dampingRatio: dampingRatio,
+    MIN_SMOOTH_TIME: MIN_SMOOTH_TIME,
+    rationalDecay: rationalDecay,
+    smoothDamp: smoothDamp,
+    smoothDampRun: smoothDampRun,
     unchecked: {
       run: run,
       response: responseUnchecked,
@@ -572,7 +706,10 @@
       limit: limitUnchecked,
       isStable: isStableUnchecked,
       stepsToSettle: stepsUnchecked,
-      timeToWithin: decaying
+      timeToWithin: decaying,
+      rationalDecay: rationalUnchecked,
+      smoothDamp: smoothDampUnchecked,
+      smoothDampRun: smoothDampRunUnchecked
     }
   };
 });

@@ -134,6 +134,77 @@ test("regime, damping ratio and resting point equal pdlib's", () => {
   assert.deepEqual([...seen].sort(), ["critical", "overdamped", "underdamped"]);
 });
 
+/* the argument names of pdlib.engines.smooth_damp_run, as the core's smoothDampRun takes them */
+function runArgs(args) {
+  return { ...args, max_speed: args.max_speed === undefined ? Infinity : args.max_speed };
+}
+
+test("the rational decay equals pdlib.engines.rational_decay", () => {
+  for (const c of G.rational_decay) {
+    const got = core.rationalDecay(c.x);
+    assert.ok(Math.abs(got - c.value) <= 1e-15 * c.value, `x = ${c.x}: ${got} vs ${c.value}`);
+  }
+  assert.equal(core.MIN_SMOOTH_TIME, G.constants.MIN_SMOOTH_TIME);
+});
+
+test("smoothDamp equals pdlib.engines.smooth_damp elementwise, with and without a speed limit", () => {
+  let arrays = 0;
+  for (const c of G.smooth_damp) {
+    const got = core.smoothDamp(c.args);
+    const x = Array.isArray(c.x) ? c.x : [c.x], v = Array.isArray(c.v) ? c.v : [c.v];
+    const gx = Array.isArray(got.x) ? got.x : [got.x], gv = Array.isArray(got.v) ? got.v : [got.v];
+    if (x.length > 1) arrays += 1;
+    const ex = relativeError(gx, x), ev = relativeError(gv, v);
+    assert.ok(ex <= TOL && ev <= TOL, `${JSON.stringify(c.args)}: x error ${ex}, v error ${ev}`);
+  }
+  assert.ok(arrays >= 10, "too few array cases");
+});
+
+test("smoothDampRun equals pdlib.engines.smooth_damp_run at 30, 60 and 144 Hz to 1e-9", () => {
+  const rates = new Set(), smoothTimes = new Set();
+  let snapped = 0, clamped = 0, moving = 0, exact = 0, unguarded = 0, worst = 0;
+  for (const c of G.smooth_damp_run) {
+    const got = core.smoothDampRun(runArgs(c.args));
+    const name = `${label({ ...c.args, targets: undefined })} (${c.args.targets.length} frames)`;
+    assert.equal(got.x.length, c.args.targets.length + 1, name);
+    got.t.forEach((t, i) => assert.ok(Math.abs(t - i * c.args.dt) <= 1e-15 * t, name));
+    const ex = relativeError(got.x, c.x), ev = relativeError(got.v, c.v);
+    assert.ok(ex <= TOL && ev <= TOL, `${name}: x error ${ex}, v error ${ev}`);
+    worst = Math.max(worst, ex, ev);
+    assert.deepEqual(got.snaps, c.snaps, `${name}: the frames at which the guard acted`);
+    for (const n of got.snaps) { // a snap puts the particle on that frame's target at rest
+      assert.equal(got.x[n], c.args.targets[n - 1], name);
+      assert.equal(got.v[n], 0, name);
+    }
+    rates.add(Math.round(1 / c.args.dt));
+    smoothTimes.add(c.args.smooth_time);
+    snapped += c.snaps.length > 0;
+    clamped += c.clamped;
+    moving += new Set(c.args.targets).size > 1;
+    exact += c.args.decay === "exact";
+    unguarded += c.args.guard === false;
+  }
+  for (const hz of [30, 60, 144]) assert.ok(rates.has(hz), `no run at ${hz} Hz`);
+  assert.ok(smoothTimes.size >= 4, "too few smooth times");
+  assert.ok([...smoothTimes].some(s => s < G.constants.MIN_SMOOTH_TIME), "no smooth time below the floor");
+  for (const [what, count] of Object.entries({ snapped, clamped, moving, exact, unguarded })) {
+    assert.ok(count >= 5, `only ${count} runs with ${what}`);
+  }
+  test.diagnostic?.(`worst relative difference ${worst}`);
+});
+
+test("with the exact decay and no guard, SmoothDamp is the exact critically damped step", () => {
+  // m = 1, k = omega^2, b = 2 omega: the core's exact map of the PD particle, a separate code path
+  for (const hz of [30, 60, 144]) {
+    const dt = 1 / hz, smooth_time = 0.3, omega = 2 / smooth_time, steps = 2 * hz;
+    const sd = core.smoothDampRun({ current: 1, velocity: -4, targets: new Array(steps).fill(0.25),
+                                    smooth_time, dt, decay: "exact", guard: false });
+    const pd = core.simulate({ m: 1, k: omega * omega, b: 2 * omega, x0: 1, v0: -4, dt, steps,
+                               method: "exact", x_d: 0.25 });
+    assert.ok(relativeError(sd.x, pd.x) <= 1e-12 && relativeError(sd.v, pd.v) <= 1e-12, `${hz} Hz`);
+  }
+});
+
 const BAD = [
   ["simulate", { m: -1, k: 1, b: 1, x0: 0, v0: 0, dt: 0.1, steps: 10 }, "m must be > 0, got -1"],
   ["simulate", { m: 1, k: -2, b: 1, x0: 0, v0: 0, dt: 0.1, steps: 10 }, "k must be >= 0, got -2"],
@@ -157,6 +228,20 @@ const BAD = [
   ["stepsToSettle", { eps: 0.01, x0: 1, v0: 0, m: 1, k: 1, b: 0, dt: 0.1 }, "b must be > 0, got 0"],
   ["timeToWithin", { eps: 0, x0: 1, v0: 0, m: 1, k: 1, b: 1 }, "eps must be > 0, got 0"],
   ["timeToWithin", { eps: 0.1, x0: 1, v0: 0, m: 1, k: 0, b: 1, v_d: 1 }, "k must be > 0 when b * v_d != 0"],
+  ["rationalDecay", [-0.5], "x must be >= 0, got -0.5"],
+  ["smoothDamp", { current: 0, target: 1, velocity: 0, smooth_time: 0.3, dt: 0 }, "dt must be > 0, got 0"],
+  ["smoothDamp", { current: 0, target: 1, velocity: 0, smooth_time: -1, dt: 0.1 },
+   "smooth_time must be >= 0, got -1"],
+  ["smoothDamp", { current: 0, target: 1, velocity: 0, smooth_time: 0.3, dt: 0.1, max_speed: -2 },
+   "max_speed must be >= 0 (Infinity allowed), got -2"],
+  ["smoothDamp", { current: [0, 1], target: [1, 2, 3], velocity: 0, smooth_time: 0.3, dt: 0.1 },
+   "target must have the length of the other arrays (2) or be a number; got length 3"],
+  ["smoothDampRun", { current: 0, velocity: 0, targets: [], smooth_time: 0.3, dt: 0.1 },
+   "targets must be an array with one target per frame, at least one"],
+  ["smoothDampRun", { current: 0, velocity: 0, targets: [1], smooth_time: 0.3, dt: 0.1, decay: "exp" },
+   "decay must be one of rational, exact; got 'exp'"],
+  ["smoothDampRun", { current: 0, velocity: 0, targets: [1], smooth_time: 0.3, dt: 0.1, guard: 1 },
+   "guard must be true or false, got 1"],
 ];
 
 test("bad input raises a RangeError or TypeError naming the argument and the rule", () => {
