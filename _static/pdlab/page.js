@@ -6,6 +6,10 @@
  * the page has loaded (data-compact for a smaller one). No framework, no network: plots are
  * hand-made SVG, the particle is drawn on a canvas.
  *
+ * The smoothdamp preset is the lab's SmoothDamp mode: the game engines' smoothing (the core's
+ * smoothDampRun, as pdlib.engines computes it) on the particle m = 1, k = omega^2, b = 2 omega with
+ * omega = 2 / smoothTime, drawn against the exact critically damped motion of that particle.
+ *
  * API (window.pdlab): the core's simulate, response, stabilityLimit, stepsToSettle, settlingTime,
  * timeToWithin, regime and restingPoint, and mount(element), init(root).
  */
@@ -28,6 +32,8 @@
   var restUnchecked = U.restingPoint, limitUnchecked = U.limit, isStableUnchecked = U.isStable;
   var stepsUnchecked = U.stepsToSettle, decaying = U.timeToWithin;
   var dampingRatio = core.dampingRatio;
+  var rationalUnchecked = U.rationalDecay, smoothDampRunUnchecked = U.smoothDampRun;
+  var SMOOTH_DAMP = "SmoothDamp";
 
   /* ======================================================================================
    * The lab widget
@@ -49,12 +55,14 @@
     dt: { label: "Time step Δt", unit: "s", log: true, min: 0.001, max: 1 },
     hold: { label: "Time per keyframe", unit: "s", min: 0.2, max: 5, step: 0.1 },
     duration: { label: "Duration shown", unit: "s", min: 2, max: 30, step: 1 },
+    smooth_time: { label: "Smooth time", unit: "s", min: 0.05, max: 2, step: 0.01 },
+    guard: { label: "Overshoot guard", select: [["on", "on (as the engines ship it)"], ["off", "off"]] },
     method: { label: "Integrator", select: METHODS.map(function (mth) { return [mth, METHOD_NAMES[mth]]; }) },
     target: { label: "Target", select: [["constant", "constant x_d"], ["keyframes", "keyframes (a step at each keyframe)"]] }
   };
 
   var BASE = { m: 1, k: 4, b: 1, x0: 1, v0: 0, x_d: 0, v_d: 0, eps: 0.02, dt: 0.05, hold: 2, duration: 10,
-               method: "semi_implicit_euler", target: "constant" };
+               method: "semi_implicit_euler", target: "constant", smooth_time: 0.3, guard: "on" };
 
   var PRESETS = {
     full: {
@@ -87,6 +95,14 @@
       controls: ["hold", "b", "k", "m", "v_d", "eps", "method", "dt"],
       compact: ["hold", "b"],
       values: { target: "keyframes", k: 16, b: 4, x0: 0, hold: 1.5, dt: 0.01, method: "exact" }
+    },
+    smoothdamp: {
+      title: "SmoothDamp, the game engines' spring",
+      mode: "smoothdamp",
+      controls: ["smooth_time", "dt", "v0", "x0", "x_d", "eps", "guard", "duration"],
+      compact: ["smooth_time", "v0", "guard"],
+      values: { x0: 1, x_d: 0, v0: 0, smooth_time: 0.5, dt: 0.0167, eps: 0.01, duration: 3 },
+      dtRange: [0.004, 0.5]
     }
   };
 
@@ -149,6 +165,7 @@
     if (!PRESETS[name]) name = "full";
     this.presetName = name;
     this.preset = PRESETS[name];
+    this.smooth = this.preset.mode === "smoothdamp";
     this.compact = root.hasAttribute("data-compact");
     this.dtRange = this.preset.dtRange || [PARAMS.dt.min, PARAMS.dt.max];
     this.values = {};
@@ -162,6 +179,7 @@
     });
     if (METHODS.indexOf(this.values.method) < 0) this.values.method = BASE.method;
     if (this.values.target !== "keyframes") this.values.target = "constant";
+    if (this.values.guard !== "off") this.values.guard = "on";
     Object.keys(PARAMS).forEach(function (key) { // values from data-* attributes stay within the sliders' ranges
       var spec = PARAMS[key], range = key === "dt" ? self.dtRange : [spec.min, spec.max];
       if (spec.select) return;
@@ -235,10 +253,17 @@
 
     var readout = el("dl", { "class": "pdlab-readout" });
     this.fields = {};
-    [["regime", "Regime"], ["zeta", "Damping ratio ζ = b / (2√(k m))"], ["omega0", "Natural frequency ω₀ = √(k / m)"],
-     ["rest", "Resting point x_d + b v_d / k"], ["settle-sim", "Settling time, simulated"],
-     ["settle-exact", "Settling time, exact"], ["step", "Step h ω₀ = Δt √(k / m)"],
-     ["limit", "Stability limit"]].forEach(function (pair) {
+    var names = this.smooth ?
+      [["regime", "Regime"], ["zeta", "Damping ratio ζ = b / (2√(k m))"],
+       ["omega0", "ω = 2 / smooth time (m = 1, k = ω², b = 2ω)"], ["rest", "Resting point (the target)"],
+       ["settle-sim", "Settling time, SmoothDamp"], ["settle-exact", "Settling time, exact"],
+       ["step", "Step ω Δt"], ["limit", "Decay of one frame: rational against exact"],
+       ["guard", "Overshoot guard"]] :
+      [["regime", "Regime"], ["zeta", "Damping ratio ζ = b / (2√(k m))"], ["omega0", "Natural frequency ω₀ = √(k / m)"],
+       ["rest", "Resting point x_d + b v_d / k"], ["settle-sim", "Settling time, simulated"],
+       ["settle-exact", "Settling time, exact"], ["step", "Step h ω₀ = Δt √(k / m)"],
+       ["limit", "Stability limit"]];
+    names.forEach(function (pair) {
       var box = el("div", { "class": "pdlab-field" });
       box.appendChild(el("dt", {}, pair[1]));
       var dd = el("dd", { "data-field": pair[0] });
@@ -348,6 +373,7 @@
     var keyed = p.target === "keyframes";
     if (this.rows.hold) this.rows.hold.hidden = !keyed;
     if (this.rows.x_d) this.rows.x_d.hidden = keyed;
+    if (this.smooth) return this.updateSmooth();
 
     var omega0 = Math.sqrt(p.k / p.m), zeta = dampingRatio(p.m, p.k, p.b);
     var lastKey = keyed ? KEYFRAMES[KEYFRAMES.length - 1] : p.x_d;
@@ -426,6 +452,68 @@
     this.stable = stable;
     this.summary.textContent = this.describe(stable, tSim, rest, keyed);
     this.render();
+  };
+
+  /* The SmoothDamp mode: the engine's run (rational decay, guard) against the exact motion of the
+   * critically damped particle it stands for. */
+  Lab.prototype.updateSmooth = function () {
+    var p = this.values;
+    var omega = 2.0 / Math.max(core.MIN_SMOOTH_TIME, p.smooth_time);
+    p.m = 1; p.k = omega * omega; p.b = 2.0 * omega; p.v_d = 0; p.target = "constant";
+    var steps = Math.max(1, Math.min(40000, Math.round(p.duration / p.dt)));
+    this.T = steps * p.dt;
+    var guard = p.guard !== "off";
+    var sim = smoothDampRunUnchecked(p.x0, p.v0, p.x_d, steps, p.smooth_time, p.dt, Infinity, "rational", guard);
+    this.sim = sim;
+    this.switchStep = 0;
+    this.rest = p.x_d;
+    this.exact = this.exactPath(this.pieces(), 600);
+    this.pieceRest = this.pieces();
+    this.stable = true;
+
+    // SmoothDamp's settling: from the first frame after which every frame shown is within the band
+    var last = -1;
+    for (var n = 0; n < sim.x.length; n++) if (Math.abs(sim.x[n] - p.x_d) > p.eps) last = n;
+    var tSim = last === sim.x.length - 1 ? NaN : (last + 1) * p.dt;
+    var tExact = decaying(p.eps, p.x0 - p.x_d, p.v0, p.m, p.k, p.b);
+    var x = omega * p.dt, rational = rationalUnchecked(x), exp = Math.exp(-x);
+    this.setField("regime", regimeUnchecked(p.m, p.k, p.b),
+                  "critically damped (ζ = 1), whatever the smooth time: only ω changes");
+    this.setField("zeta", dampingRatio(p.m, p.k, p.b), fmt(dampingRatio(p.m, p.k, p.b), 4));
+    this.setField("omega0", omega, fmt(omega, 4) + " rad/s, so k = " + fmt(p.k, 4) + " and b = " + fmt(p.b, 4));
+    this.setField("rest", p.x_d, fmt(p.x_d, 4) + " m");
+    this.setField("settle-sim", tSim, isNaN(tSim) ? "not within the " + fmt(this.T, 3) + " s shown" :
+                  fmt(tSim, 4) + " s (" + (last + 1) + " frames of " + fmt(p.dt, 3) + " s), " +
+                  fmt(tSim / p.smooth_time, 3) + " smooth times");
+    this.setField("settle-exact", tExact, fmt(tExact, 4) + " s, " + fmt(tExact / p.smooth_time, 3) + " smooth times");
+    this.setField("step", x, fmt(x, 4));
+    this.setField("limit", rational / exp - 1, fmt(rational, 6) + " against e^(−ωΔt) = " + fmt(exp, 6) + " (" +
+                  fmt(100 * (rational / exp - 1), 3) + " %)");
+    var snap = sim.snaps.length ? sim.snaps[0] : 0;
+    this.fields.guard.setAttribute("data-snaps", JSON.stringify(sim.snaps));
+    this.setField("guard", snap * p.dt, !guard ? "off: the particle may cross the target" :
+                  snap ? "snapped onto the target at t = " + fmt(snap * p.dt, 4) + " s, its velocity jumping from " +
+                  fmt(sim.v[snap - 1], 3) + " m/s to 0 in one frame" : "did not act");
+    this.warning.hidden = true;
+    this.warning.textContent = "";
+    this.root.setAttribute("data-stable", "true");
+    this.root.setAttribute("data-params", JSON.stringify(p));
+    this.summary.textContent = this.describeSmooth(tSim, snap, guard);
+    this.render();
+  };
+
+  Lab.prototype.describeSmooth = function (tSim, snap, guard) {
+    var p = this.values, sim = this.sim, crossings = 0;
+    for (var i = 1; i < sim.x.length; i++) {
+      if ((sim.x[i] - p.x_d) * (sim.x[i - 1] - p.x_d) < 0) crossings++;
+    }
+    var text = "SmoothDamp with a smooth time of " + fmt(p.smooth_time, 3) + " s moves the mass from " + fmt(p.x0, 3) +
+               " m, at " + fmt(p.v0, 3) + " m/s, towards the target " + fmt(p.x_d, 3) + " m";
+    if (guard && snap) text += "; the guard puts it onto the target at " + fmt(snap * p.dt, 3) + " s and stops it dead";
+    else if (crossings) text += " and passes it " + (crossings === 1 ? "once" : crossings + " times");
+    else text += " without passing it";
+    return text + (isNaN(tSim) ? ", and is not within ±" + fmt(p.eps, 2) + " m of it by the end." :
+                   ", and stays within ±" + fmt(p.eps, 2) + " m of it from " + fmt(tSim, 3) + " s on.");
   };
 
   Lab.prototype.setField = function (name, value, text) {
@@ -590,7 +678,7 @@
     var yr = padded(offScale ? base : full);
     this.xRange = yr;
     var stride = Math.max(1, Math.ceil(sim.t.length / 4000));
-    var mname = METHOD_NAMES[p.method];
+    var mname = this.smooth ? SMOOTH_DAMP : METHOD_NAMES[p.method];
 
     // x(t)
     var height = this.compact ? 200 : 250;
@@ -625,7 +713,8 @@
     this.plotX.textContent = "";
     this.plotX.appendChild(svg);
     var cap = el("figcaption", {});
-    cap.appendChild(legend([["pdlab-sim", "simulated (" + mname + ")"], ["pdlab-exact", "exact"],
+    cap.appendChild(legend([["pdlab-sim", "simulated (" + mname + ")"],
+                            ["pdlab-exact", this.smooth ? "exact critically damped motion" : "exact"],
                             ["pdlab-target", "target x_d"], ["pdlab-rest", "resting point"], ["pdlab-band", "± ε band"]]));
     this.plotX.appendChild(cap);
 
@@ -789,6 +878,8 @@
     stepsToSettle: core.stepsToSettle,
     settlingTime: core.settlingTime,
     timeToWithin: core.timeToWithin,
+    smoothDamp: core.smoothDamp,
+    smoothDampRun: core.smoothDampRun,
     regime: core.regime,
     restingPoint: core.restingPoint,
     mount: mount,
