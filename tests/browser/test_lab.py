@@ -246,11 +246,12 @@ def test_lab_fits_a_phone_without_sideways_scrolling(open_page):
     assert log.console_errors == []
 
 
-PRESETS = ["full", "regimes", "desired-velocity", "stability", "tracking"]
+PRESETS = ["full", "regimes", "desired-velocity", "stability", "tracking", "smoothdamp"]
 
 
 def test_many_labs_of_every_preset_on_one_page(lab):
     page, log = lab
+    on_page = page.locator("div.pdlab.pdlab-ready").count()
     # the script loaded a second time changes nothing: one copy numbers every lab
     page_js = "document.querySelector('script[src*=\"pdlab/page.js\"]').src"
     page.add_script_tag(url=page.evaluate(page_js))
@@ -261,7 +262,7 @@ def test_many_labs_of_every_preset_on_one_page(lab):
         window.pdlab.init();
     }""", PRESETS)
     labs = page.locator("div.pdlab.pdlab-ready")
-    assert labs.count() == 1 + 2 * len(PRESETS)
+    assert labs.count() == on_page + 2 * len(PRESETS)
     clash = page.evaluate("""() => {
         const ids = [...document.querySelectorAll('[id]')].map(e => e.id);
         const dup = ids.filter((id, i) => ids.indexOf(id) !== i);
@@ -271,7 +272,7 @@ def test_many_labs_of_every_preset_on_one_page(lab):
     }""")
     assert clash == {"dup": [], "orphan": 0}
     counts = {}
-    for i in range(1, labs.count()):
+    for i in range(on_page, labs.count()):
         lab_el = labs.nth(i)
         key = (lab_el.get_attribute("data-preset"), lab_el.get_attribute("data-compact") is not None)
         counts[key] = lab_el.locator("input, select").count()
@@ -280,7 +281,7 @@ def test_many_labs_of_every_preset_on_one_page(lab):
     for preset in PRESETS:
         assert counts[(preset, True)] < counts[(preset, False)], preset
     # driving one lab leaves the others alone
-    second, third = labs.nth(1), labs.nth(2)
+    second, third = labs.nth(on_page), labs.nth(on_page + 1)
     before = third.locator("path.pdlab-path-x").get_attribute("d")
     slider = second.locator("input[type=range]").first
     slider.focus()
@@ -339,6 +340,75 @@ def test_full_lab_switches_to_a_keyframed_target(lab):
     assert log.console_errors == []
 
 
+def guard_frames(x, v, x_d, smooth_time, dt):
+    """Frames at which the guard changed SmoothDamp's step: the step from the run's own state,
+    taken again with the guard off, lands elsewhere."""
+    from pdlib import engines
+
+    frames = []
+    for n in range(len(x) - 1):
+        xs, vs = engines.smooth_damp_run(x[n], v[n], [x_d], smooth_time, dt, guard=False)
+        if (xs[1], vs[1]) != (x[n + 1], v[n + 1]):
+            frames.append(n + 1)
+    return frames
+
+
+def test_smoothdamp_mode_runs_pdlib_engines_against_the_exact_critically_damped_motion(lab):
+    from pdlib import engines
+
+    page, log = lab
+    root = page.locator("div.pdlab[data-preset='smoothdamp']")
+    assert root.count() == 1
+    slider = root.get_by_role("slider", name=re.compile("Smooth time"))
+    path = root.locator("path.pdlab-path-x")
+
+    def check(guard=True):
+        p = params(page, root)
+        omega = 2.0 / p["smooth_time"]
+        assert (p["m"], p["k"], p["b"]) == pytest.approx((1.0, omega**2, 2.0 * omega), rel=1e-15)
+        sim = root.evaluate("el => ({x: Array.from(el.pdlab.sim.x), v: Array.from(el.pdlab.sim.v),"
+                            " snaps: el.pdlab.sim.snaps})")
+        frames = len(sim["x"]) - 1
+        x, v = engines.smooth_damp_run(p["x0"], p["v0"], np.full(frames, p["x_d"]),
+                                       p["smooth_time"], p["dt"], guard=guard)
+        assert relative_error(sim["x"], x) <= TOL and relative_error(sim["v"], v) <= TOL
+        # the exact curve: e(t) = (e0 + (v0 + omega e0) t) exp(-omega t), written out here
+        ex = root.evaluate("el => ({t: el.pdlab.exact.t, x: el.pdlab.exact.x})")
+        t, e0 = np.asarray(ex["t"]), p["x0"] - p["x_d"]
+        closed = p["x_d"] + (e0 + (p["v0"] + omega * e0) * t) * np.exp(-omega * t)
+        assert relative_error(ex["x"], closed) <= TOL
+        exact = time_to_within(p["eps"], p["x0"], p["v0"], 1.0, omega**2, 2.0 * omega, p["x_d"])
+        assert float(field(root, "settle-exact").get_attribute("data-value")) == pytest.approx(
+            exact, rel=1e-9)
+        snaps = guard_frames(x, v, p["x_d"], p["smooth_time"], p["dt"]) if guard else []
+        assert sim["snaps"] == snaps
+        return p, sim
+
+    p, sim = check()
+    assert sim["snaps"] == [] and "did not act" in field(root, "guard").inner_text()
+    before = path.get_attribute("d")
+    slider.focus()
+    press_and_wait(page, root, slider, "ArrowRight")
+    assert path.get_attribute("d") != before
+    assert params(page, root)["smooth_time"] > p["smooth_time"]
+    check()
+    # thrown at the target faster than omega times the distance: the guard snaps it onto it
+    throw = root.get_by_role("slider", name=re.compile("Initial velocity"))
+    throw.focus()
+    press_and_wait(page, root, throw, "Home")
+    p, sim = check()
+    assert p["v0"] < -2.0 / p["smooth_time"] * (p["x0"] - p["x_d"]) and sim["snaps"]
+    assert "snapped onto the target" in field(root, "guard").inner_text()
+    assert min(sim["x"]) >= p["x_d"]  # never past it
+    # without the guard the same throw crosses the target, as the exact motion does
+    root.get_by_role("combobox", name="Overshoot guard").select_option("off")
+    page.wait_for_function("root => JSON.parse(root.dataset.params).guard === 'off'",
+                           arg=root.element_handle())
+    p, sim = check(guard=False)
+    assert min(sim["x"]) < p["x_d"] and "off" in field(root, "guard").inner_text()
+    assert log.console_errors == []
+
+
 # ---- every page with a lab: the lab page and the labs embedded in the chapters ---------------
 
 EMBEDDED = {
@@ -347,6 +417,7 @@ EMBEDDED = {
     "chapters/05_misconception_desired_velocity": ("desired-velocity", "Desired velocity v_d"),
     "chapters/06_discrete_simulation": ("stability", "Time step"),
     "chapters/07_tracking": ("tracking", "Time per keyframe"),
+    "chapters/10_engine_springs": ("smoothdamp", "Smooth time"),
 }
 
 
