@@ -102,6 +102,7 @@
       controls: ["smooth_time", "dt", "v0", "x0", "x_d", "eps", "guard", "duration"],
       compact: ["smooth_time", "v0", "guard"],
       values: { x0: 1, x_d: 0, v0: 0, smooth_time: 0.5, dt: 0.0167, eps: 0.01, duration: 3 },
+      ranges: { v0: [-15, 15] }, // a throw at the target faster than 2 / smooth time
       dtRange: [0.004, 0.5]
     }
   };
@@ -181,7 +182,7 @@
     if (this.values.target !== "keyframes") this.values.target = "constant";
     if (this.values.guard !== "off") this.values.guard = "on";
     Object.keys(PARAMS).forEach(function (key) { // values from data-* attributes stay within the sliders' ranges
-      var spec = PARAMS[key], range = key === "dt" ? self.dtRange : [spec.min, spec.max];
+      var spec = PARAMS[key], range = key === "dt" ? self.dtRange : self.range(key);
       if (spec.select) return;
       var v = self.values[key];
       self.values[key] = isFinite(v) ? Math.min(Math.max(v, range[0]), range[1]) : BASE[key];
@@ -196,6 +197,12 @@
     if (this.playing) this.loop();
     else this.drawFrame(0);
   }
+
+  /* A slider's [min, max]: the preset's own range where it has one. */
+  Lab.prototype.range = function (key) {
+    var own = this.preset.ranges && this.preset.ranges[key];
+    return own ? own.slice() : [PARAMS[key].min, PARAMS[key].max];
+  };
 
   Lab.prototype.build = function () {
     var self = this, root = this.root, id = this.id;
@@ -230,7 +237,8 @@
           input.value = logIndex(self.dtRange, self.values.dt);
           self.values.dt = logDt(self.dtRange, Number(input.value));
         } else {
-          input.min = spec.min; input.max = spec.max; input.step = spec.step;
+          var range = self.range(key);
+          input.min = range[0]; input.max = range[1]; input.step = spec.step;
           input.value = self.values[key];
           self.values[key] = Number(input.value);
         }
