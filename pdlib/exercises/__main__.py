@@ -32,6 +32,14 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=None,
                    help="seed of the random cases, to repeat a run (default: a fresh one)")
     p.add_argument("--memory", default="2G", help="memory of each sandbox, e.g. 2G or 512M (default 2G)")
+    p.add_argument("--cell-timeout", type=float, default=60.0,
+                   help="seconds for each cell; a cell past it is interrupted (default 60)")
+    p.add_argument("--disk", default="256M",
+                   help="size of each sandbox's working folder and /tmp together, held in "
+                        "memory (default 256M)")
+    p.add_argument("--max-notebook", default="20M,1000",
+                   help="largest submission, as size,cells; a larger one is rejected "
+                        "(default 20M,1000)")
 
     p = sub.add_parser("stage-public", help="copy the book's sources with student exercises, "
                                             "for a site without solutions")
@@ -49,12 +57,6 @@ def main(argv=None) -> int:
 
     p = sub.add_parser("publish-setting", help="print one setting of publish.yml")
     p.add_argument("key", choices=["repository", "branch", "site_url", "owner_repo", "wheel_url"])
-
-    p = sub.add_parser("_execute", help=argparse.SUPPRESS)
-    p.add_argument("notebook")
-    p.add_argument("--cases", default=None)
-    p.add_argument("--timeout", type=float, default=120.0)
-    p.add_argument("--case-timeout", type=float, default=None)
 
     args = parser.parse_args(argv)
     if args.command == "student":
@@ -91,12 +93,6 @@ def main(argv=None) -> int:
             return 1
         print(f"no solution text in {args.site} ({len(solution_text(args.exercises))} solution lines looked for)")
         return 0
-    if args.command == "_execute":
-        from .kernel import execute
-
-        if args.case_timeout is None:
-            return execute(args.notebook, args.timeout, args.cases)
-        return execute(args.notebook, args.timeout, args.cases, args.case_timeout)
     return 2  # pragma: no cover
 
 
@@ -121,7 +117,7 @@ def _publish(args) -> int:
 
 def _grade(args) -> int:
     """``grade``: check the arguments and every output path, grade, print and write the reports."""
-    from .grade import grade, parse_memory
+    from .grade import grade, parse_disk, parse_memory, parse_notebook_limit
     from .report import check_output_paths, table, write_csv, write_feedback, write_json, write_junit
     from .sandbox import SandboxUnavailable
 
@@ -134,11 +130,17 @@ def _grade(args) -> int:
             raise ValueError(f"--jobs must be at least 1, not {args.jobs}")
         if args.seed is not None and args.seed < 0:
             raise ValueError(f"--seed must be a whole number >= 0, not {args.seed}")
+        if not args.cell_timeout > 0:
+            raise ValueError(f"--cell-timeout must be a positive number of seconds, "
+                             f"not {args.cell_timeout:g}")
         memory = parse_memory(args.memory)
+        disk = parse_disk(args.disk)
+        max_notebook = parse_notebook_limit(args.max_notebook)
         check_output_paths([args.json, args.junit, args.csv], [args.feedback])
         report = grade(args.submissions, timeout=args.timeout, jobs=args.jobs,
                        sandbox=not args.no_sandbox, seed=args.seed, memory=memory,
-                       exclude=[args.feedback, args.json, args.junit, args.csv])
+                       exclude=[args.feedback, args.json, args.junit, args.csv],
+                       cell_timeout=args.cell_timeout, disk=disk, max_notebook=max_notebook)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

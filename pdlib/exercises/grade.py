@@ -1,18 +1,18 @@
-"""Grade a folder of submitted exercise notebooks, in a sandbox, with the checks in this process.
+"""Grade a folder of submitted exercise notebooks: each in a kernel alone in a sandbox.
 
-For each submission :func:`grade` makes a fresh temporary folder holding that submission alone
-and the inputs of its exercises' cases (``cases.json``: drawn here with the run's seed, which
-never leaves this process), and runs :func:`execute` there through
-:func:`pdlib.exercises.sandbox.run`. :func:`execute` runs the notebook's cells in a fresh kernel,
-then asks that kernel to call each exercise's function on the cases
-(:func:`pdlib.checks.running.reply`) and writes what came back, as plain data, to
-``answers.json``, with the value of every checked question's answer variable
-(:func:`pdlib.checks.running.reply_value`). Back here that file is read as untrusted data, the
-outcomes are judged against the references by :meth:`pdlib.checks.engine.Exercise.judge` and
-the answers by :meth:`pdlib.checks.questions.Question.judge`, the cells' sources are searched
-for copying (:mod:`pdlib.exercises.copying`), and points are given: a notebook's items are its
-exercises (in the catalogue's order), then its questions (:func:`items_of`). Nothing the
-notebook does in its kernel can change a verdict, only the values it returns.
+For each submission :func:`grade_submission` first checks its size (the raw file, before it is
+parsed as a notebook: more than :data:`SUBMISSION_LIMIT` bytes or :data:`MAX_CELLS` cells is
+``rejected``), draws its exercises' cases with the run's seed (which never leaves this process)
+and hands them to :func:`pdlib.exercises.kernel.run_notebook`. That runs the notebook's cells
+with nbclient here, in the grader's process, against a kernel that runs alone in a sandbox, then
+asks that kernel to call each exercise's function on the cases and for the value of every
+checked question's answer variable (:mod:`pdlib.protocol`). Back here the replies are judged
+against the references by :meth:`pdlib.checks.engine.Exercise.judge` and
+:meth:`pdlib.checks.questions.Question.judge`, the cells' sources are searched for copying
+(:mod:`pdlib.exercises.copying`), and points are given: a notebook's items are its exercises
+(in the catalogue's order), then its questions (:func:`items_of`). Nothing the notebook does in
+its kernel can change a verdict, only the values it returns; a reply that reports the kernel's
+reply machinery changed sends the submission to ``review``.
 
 A notebook that crashes its kernel, loops, runs into a limit or cannot be read is reported as
 such, with every item it should hold, and never stops the run.
@@ -25,7 +25,6 @@ import math
 import os
 import re
 import secrets
-import stat
 import sys
 import tempfile
 import threading
@@ -35,11 +34,11 @@ from pathlib import Path
 
 import nbformat
 
-from .. import checks
-from ..checks import engine, questions, running, transfer
+from .. import checks, protocol
+from ..checks import engine, questions
 from . import copying
-from .kernel import execute
 from . import sandbox as sandboxing
+from .kernel import run_notebook
 from .report import (
     SYMBOLS,
     ExerciseResult,
@@ -53,29 +52,23 @@ from .report import (
     write_junit,
 )
 
-__all__ = ["SYMBOLS", "ExerciseResult", "NotebookResult", "Report", "check_output_paths", "execute",
+__all__ = ["SYMBOLS", "ExerciseResult", "NotebookResult", "Report", "check_output_paths",
            "exercises_of", "grade", "grade_submission", "identify", "items_of", "parse_memory",
-           "questions_of", "sandbox_limits", "table", "write_csv", "write_feedback", "write_json",
-           "write_junit"]
+           "parse_notebook_limit", "questions_of", "sandbox_limits", "table", "write_csv",
+           "write_feedback", "write_json", "write_junit"]
 
-#: Largest submission read, in bytes; a larger one is unreadable.
+#: Largest submission graded, in bytes of its file; a larger one is rejected before it is parsed.
 SUBMISSION_LIMIT = 20 * 1024**2
-#: Largest ``answers.json`` and ``executed.ipynb`` read back from a run, in bytes.
-ANSWERS_LIMIT = 20 * 1024**2
-#: Seconds allowed, beyond the notebook's and its answers', for the run to start and end.
-STARTUP_SECONDS = 60.0
+#: Most cells a submission may have; one with more is rejected before nbformat validates it.
+MAX_CELLS = 1000
+#: Seconds each cell may run, by default (``--cell-timeout``).
+CELL_TIMEOUT = 60.0
 
 #: Separators around the exercise notebook's stem in a submission's file name.
 SEPARATORS = "_-. "
 #: What reads the answers of a run that left none readable.
 UNREADABLE_ANSWERS = "the submission's answers could not be read"
 
-#: The child's entry: ``python -m pdlib.exercises _execute`` with one import left out. nbformat
-#: pulls in jsonschema, which builds the grammar of its optional ``rfc3987_syntax`` (IRI
-#: formats, which no notebook check uses) at import: 1.4 s of every child's start here, against
-#: 0.2 s without it (``python -c "import nbformat"``, measured on 2 cores).
-CHILD_ENTRY = ("import sys; sys.modules.setdefault('rfc3987_syntax', None); "
-          "from pdlib.exercises.__main__ import main; sys.exit(main(sys.argv[1:]))")
 
 def _stems() -> set[str]:
     return {ex.notebook for ex in checks.CATALOGUE.values() if ex.notebook}
@@ -166,43 +159,51 @@ def parse_memory(text) -> int:
     return int(value)
 
 
-def _read_untrusted(path: Path, limit: int) -> bytes:
-    """A file a run left behind: a regular file, not a link, at most ``limit`` bytes."""
-    if path.is_symlink():
-        raise ValueError(f"{path.name} is a symbolic link")
-    fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+def parse_notebook_limit(text) -> tuple[int, int]:
+    """``(bytes, cells)`` from ``--max-notebook``: ``"20M,1000"``, ``"512K"`` or ``",5000"``.
+
+    Raises
+    ------
+    ValueError
+        If ``text`` is not a size and/or a cell count, each positive.
+    """
+    size_text, _, cells_text = str(text).partition(",")
+    size, cells = SUBMISSION_LIMIT, MAX_CELLS
     try:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            raise ValueError(f"{path.name} is not a regular file")
-        if info.st_size > limit:
-            raise ValueError(f"{path.name} is larger than {limit} bytes")
-        with os.fdopen(fd, "rb", closefd=False) as fh:
-            data = fh.read(limit + 1)
-    finally:
-        os.close(fd)
-    if len(data) > limit:
-        raise ValueError(f"{path.name} is larger than {limit} bytes")
-    return data
+        if size_text.strip():
+            match = re.fullmatch(r"\s*(\d+(?:\.\d+)?)\s*([kmg]?)(?:i?b)?\s*", size_text, re.I)
+            if not match:
+                raise ValueError
+            size = int(float(match[1]) * 1024 ** " kmg".index(match[2].lower() or " "))
+        if cells_text.strip():
+            cells = int(cells_text)
+    except ValueError:
+        raise ValueError("--max-notebook takes a size and a cell count such as 20M,1000, "
+                         f"not {text!r}") from None
+    if size <= 0 or cells <= 0:
+        raise ValueError(f"--max-notebook must give a size and a cell count above 0, not {text!r}")
+    return size, cells
 
 
-def _read_answers(workdir: Path) -> dict:
-    """``answers.json`` of a run, checked for its shape; a ValueError if it has none."""
-    data = json.loads(_read_untrusted(workdir / "answers.json", ANSWERS_LIMIT))
-    if type(data) is not dict or type(data.get("answers")) is not dict or type(data.get("cells")) is not list:
-        raise ValueError("answers.json does not hold cells and answers")
-    if data.get("status") not in ("completed", "timed out", "kernel died", "unreadable"):
-        raise ValueError("answers.json has no known status")
-    if type(data.get("values", {})) is not dict:
-        raise ValueError("answers.json holds values that are not a mapping")
-    cells = {}
-    for rec in data["cells"]:
-        if type(rec) is dict and type(rec.get("index")) is int:
-            cells.setdefault(rec["index"], {"ename": str(rec.get("ename", ""))[:200],
-                                            "evalue": str(rec.get("evalue", ""))[:1000],
-                                            "line": rec.get("line") if type(rec.get("line")) is int else None})
-    return {"status": data["status"], "cells": cells, "answers": data["answers"],
-            "values": data.get("values", {})}
+def _too_large(path: Path, max_bytes: int, max_cells: int) -> tuple[bytes | None, str]:
+    """The raw submission, or None and why it is rejected (counted before nbformat reads it)."""
+    size = path.stat().st_size
+    if size > max_bytes:
+        return None, (f"the file has {size} bytes, more than the {max_bytes} a submission may "
+                      "have (--max-notebook)")
+    with open(path, "rb") as fh:
+        raw = fh.read(max_bytes + 1)
+    if len(raw) > max_bytes:
+        return None, f"the file has more than the {max_bytes} bytes a submission may have"
+    try:
+        data = json.loads(raw)
+    except (ValueError, RecursionError):
+        return raw, ""  # not JSON at all: reported as unreadable by nbformat
+    cells = data.get("cells") if type(data) is dict else None
+    if type(cells) is list and len(cells) > max_cells:
+        return None, (f"the notebook has {len(cells)} cells, more than the {max_cells} a "
+                      "submission may have (--max-notebook)")
+    return raw, ""
 
 
 def _cell_error(cells: dict, source: dict[int, str], name: str) -> str | None:
@@ -217,34 +218,15 @@ def _cell_error(cells: dict, source: dict[int, str], name: str) -> str | None:
     return None if defining else ""
 
 
-def _no_result(status: str, stopped: str, note: str, name: str) -> str:
-    if stopped:
-        return f"no result for {name}: the sandbox stopped the notebook ({stopped})"
-    detail = note.partition(": ")[2] if note.startswith(status + ": ") else note
-    if status == "timed out":
-        return f"no result for {name}: the notebook timed out before it was called ({detail})"
-    if status == "kernel died":
-        return f"no result for {name}: the kernel died before it answered" + (
-            f" ({detail})" if detail and detail.lower() != "kernel died" else "")
-    if status == "completed":
-        return (f"no result for {name}: the kernel sent no answer (did a cell replace sys.stdout, "
-                f"or end the kernel?)")
-    return f"no result for {name}: {note or status}"
-
-
-def _judge(name: str, cases, text, run: dict, source: dict[int, str]) -> tuple[str, str]:
-    """The status and message of one exercise from the text its kernel sent back."""
+def _judge(name: str, cases, run, source: dict[int, str]) -> tuple[str, str]:
+    """The status and message of one exercise from the reply its kernel sent."""
     ex = checks.CATALOGUE[name]
-    if text is None:
-        return "error", _no_result(run["status"], run["stopped"], run["note"], name)
-    try:
-        if type(text) is not str:
-            raise ValueError("not a string")
-        outcomes = running.outcomes_from_json(text, len(cases))
-    except (ValueError, TypeError, KeyError, OverflowError, RecursionError):
-        return "error", f"{UNREADABLE_ANSWERS} (the answer for {name} is malformed)"
+    reply = run.answers.get(name)
+    if reply is None:
+        return "error", f"no result for {name}: {run.why.get(name) or UNREADABLE_ANSWERS}"
+    outcomes = reply.outcomes
     if all(o.kind == "missing" for o in outcomes):
-        raised = _cell_error(run["cells"], source, name)
+        raised = _cell_error(run.cells, source, name)
         if raised:
             return "error", f"✘ {name}: {raised}"
         if raised == "":
@@ -253,19 +235,17 @@ def _judge(name: str, cases, text, run: dict, source: dict[int, str]) -> tuple[s
         verdict = ex.judge(cases, outcomes)
     except Exception as exc:  # values no reference can be compared with
         return "error", f"✘ {name}: the answers could not be compared ({type(exc).__name__}: {exc})"
-    return verdict.status, verdict.message
+    message = verdict.message
+    if reply.note:
+        message += f"\n({reply.note})"
+    return verdict.status, message
 
 
-def _judge_question(qid: str, text, run: dict) -> tuple[str, str]:
-    """The status and message of one question from the value its kernel sent back."""
-    if text is None:
-        return "error", _no_result(run["status"], run["stopped"], run["note"], qid)
-    try:
-        if type(text) is not str:
-            raise ValueError("not a string")
-        defined, value = running.value_from_json(text)
-    except (ValueError, TypeError, KeyError, OverflowError, RecursionError):
-        return "error", f"{UNREADABLE_ANSWERS} (the answer for {qid} is malformed)"
+def _judge_question(qid: str, run) -> tuple[str, str]:
+    """The status and message of one question from the value its kernel sent."""
+    if run.values is None:
+        return "error", f"no result for {qid}: {run.why.get('values') or UNREADABLE_ANSWERS}"
+    defined, value = run.values.values[qid]
     if not defined:
         return "error", f"✘ {qid}: the notebook defines no answer {qid}"
     try:
@@ -275,13 +255,21 @@ def _judge_question(qid: str, text, run: dict) -> tuple[str, str]:
     return verdict.status, verdict.message
 
 
-def _scored(name: str, status: str, message: str, points: int, reasons: list[str]) -> ExerciseResult:
-    """The result of one exercise or question: a flag makes it ``flagged`` and worth 0 points."""
+def _scored(name: str, status: str, message: str, points: int, reasons: list[str],
+            review: list[str] = ()) -> ExerciseResult:
+    """The result of one item: a flag makes it ``flagged`` and worth 0 points; a changed reply
+    machinery makes it ``review`` (scored as judged, listed for the instructor)."""
     if reasons:
         message = (f"⚑ {name}: flagged as copied; 0 points until an instructor overrides it.\n"
                    + "\n".join(reasons) + f"\nThe check's own verdict was: {status}\n{message}")
         status = "flagged"
-    return ExerciseResult(status, message, points if status == "passed" else 0, points, reasons)
+    earned = points if status == "passed" else 0
+    if review and status != "flagged":
+        message = (f"{name}: to review: the kernel's reply machinery was changed by the "
+                   f"notebook ({', '.join(review)}).\nThe check's own verdict was: {status}\n"
+                   f"{message}")
+        status = "review"
+    return ExerciseResult(status, message, earned, points, reasons)
 
 
 def _points(name: str) -> int:
@@ -293,7 +281,8 @@ def _points(name: str) -> int:
 def _not_graded(path, root, status: str, reason: str, start: float) -> NotebookResult:
     """A submission none of whose items could be graded: each an error, with ``reason``."""
     notebook, matched_by, student = identify(path, root)
-    why = {"unreadable": "the notebook could not be read"}.get(status, "the grader failed on it")
+    why = {"unreadable": "the notebook could not be read",
+           "rejected": "the notebook was rejected"}.get(status, "the grader failed on it")
     graded = {n: ExerciseResult("error", f"{why}: {reason}", 0, _points(n))
               for n in items_of(notebook)}
     names = exercises_of(notebook)
@@ -303,42 +292,10 @@ def _not_graded(path, root, status: str, reason: str, start: float) -> NotebookR
                           questions={n: e for n, e in graded.items() if n not in names})
 
 
-def _run_in_sandbox(name: str, nb_bytes: bytes, cases: dict, *, timeout, limits, use_sandbox,
-                    mpl_cache) -> tuple[dict, str, "sandboxing.Outcome | None", str]:
-    """Run one submission; its answers (or None), executed notebook text, outcome and problem."""
-    case_timeout = engine.CASE_TIMEOUT
-    budget = timeout + sum(len(c) * case_timeout + 10 for c in cases.values()) + STARTUP_SECONDS
-    with tempfile.TemporaryDirectory(prefix="pdlib-grade-") as tmp:
-        workdir = Path(tmp)
-        (workdir / name).write_bytes(nb_bytes)
-        (workdir / "cases.json").write_text(json.dumps(cases, allow_nan=False))
-        argv = [sys.executable, "-c", CHILD_ENTRY, "_execute", name, "--cases", "cases.json",
-                "--timeout", repr(float(timeout)), "--case-timeout", repr(float(case_timeout))]
-        try:
-            outcome = sandboxing.run(argv, workdir, timeout=budget, limits=limits, sandbox=use_sandbox,
-                                    mpl_cache=mpl_cache)
-        except (sandboxing.SandboxUnavailable, OSError) as exc:
-            return None, "", None, f"the submission could not be run: {exc}"
-        problem = ""
-        try:
-            answers = _read_answers(workdir)
-        except (OSError, ValueError, RecursionError) as exc:
-            answers, problem = None, f"{UNREADABLE_ANSWERS} ({exc})"
-        try:
-            executed = _read_untrusted(workdir / "executed.ipynb", ANSWERS_LIMIT).decode("utf-8")
-            nbformat.reads(executed, as_version=4)
-        except Exception:  # the kernel could have written anything there
-            executed = ""
-    return answers, executed, outcome, problem
-
-
-def _last_line(text: str) -> str:
-    lines = [line for line in text.strip().splitlines() if line.strip()]
-    return lines[-1][:300] if lines else ""
-
-
 def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=None,
-                     use_sandbox: bool = True, mpl_cache=None) -> NotebookResult:
+                     use_sandbox: bool = True, mpl_cache=None, cell_timeout: float = CELL_TIMEOUT,
+                     max_bytes: int = SUBMISSION_LIMIT, max_cells: int = MAX_CELLS
+                     ) -> NotebookResult:
     """Grade one submission (see the module docstring).
 
     Parameters
@@ -348,11 +305,15 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
     seed : int
         Seed of the random cases.
     timeout : float
-        Seconds for the notebook's own cells; the calls of its functions get their own time.
+        Seconds for the notebook's cells together; the calls of its functions get their own time.
     limits : pdlib.exercises.sandbox.Limits, optional
     use_sandbox : bool
     mpl_cache : path, optional
         From :func:`pdlib.exercises.sandbox.prepare_matplotlib_cache`.
+    cell_timeout : float
+        Seconds for each cell.
+    max_bytes, max_cells : int
+        A larger submission is ``rejected`` before it runs.
 
     Returns
     -------
@@ -361,9 +322,9 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
     start = time.perf_counter()
     path, root = Path(path), Path(root)
     try:
-        if path.stat().st_size > SUBMISSION_LIMIT:
-            raise ValueError(f"larger than {SUBMISSION_LIMIT // 1024**2} MiB")
-        raw = path.read_bytes()
+        raw, rejected = _too_large(path, max_bytes, max_cells)
+        if raw is None:
+            return _not_graded(path, root, "rejected", rejected, start)
         nb = nbformat.reads(raw.decode("utf-8"), as_version=4)
         source = dict(copying.code_cells(nb))
     except Exception as exc:
@@ -382,41 +343,30 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
         flags = copying.find_copying(sorted(source.items()), copying.forbidden_names(names), sorted(_stems()))
     except Exception as exc:  # never lose a grade to the copying check
         flags, result.note = [], f"the copying check failed: {type(exc).__name__}: {exc}"
-    name = re.sub(r"[^\w.-]", "_", path.name).lstrip("-.") or "submission.ipynb"
-    answers, executed, outcome, problem = _run_in_sandbox(
-        name, raw, {n: [transfer.encode(c.args()) for c in cs] for n, cs in cases.items()},
-        timeout=timeout, limits=limits or sandboxing.Limits(), use_sandbox=use_sandbox, mpl_cache=mpl_cache)
-    stopped = outcome.stopped if outcome else ""
-    if outcome is None:
-        result.status, note = "error", problem
-    elif stopped:
-        result.status, note = "stopped", f"stopped by the sandbox: {stopped}"
-    elif answers is None:
-        result.status = "error"
-        note = f"{problem}; exit code {outcome.returncode}: {_last_line(outcome.stderr) or _last_line(outcome.stdout)}"
-    else:
-        result.status = answers["status"]
-        note = "" if result.status == "completed" else _last_line(outcome.stdout)
-    result.note = "; ".join(p for p in (note, result.note) if p)
-    run = {"status": result.status, "stopped": stopped, "note": note,
-           "cells": answers["cells"] if answers else {}}
+    try:
+        run = run_notebook(nb, {n: [protocol.encode(c.args()) for c in cs] for n, cs in cases.items()},
+                           questions_of(notebook), limits=limits or sandboxing.Limits(),
+                           use_sandbox=use_sandbox, mpl_cache=mpl_cache, timeout=timeout,
+                           cell_timeout=cell_timeout, case_timeout=engine.CASE_TIMEOUT)
+    except (sandboxing.SandboxUnavailable, OSError) as exc:
+        return _not_graded(path, root, "error", f"the submission could not be run: {exc}", start)
+    result.status = run.status
+    review = list(run.tampered)
+    result.note = "; ".join(p for p in (run.note, result.note) if p)
+    if review:
+        result.note = "; ".join(p for p in (result.note, "to review: the kernel's reply "
+                                            "machinery was changed (" + ", ".join(review) + ")") if p)
     for n in names:
-        ex = checks.CATALOGUE[n]
-        if answers is None and outcome is not None and not stopped:
-            status, message = "error", problem or UNREADABLE_ANSWERS
-        else:
-            status, message = _judge(n, cases[n], (answers or {}).get("answers", {}).get(n), run, source)
+        status, message = _judge(n, cases[n], run, source)
         reasons = [f.reason for f in flags if f.exercise in (n, None)]
-        result.exercises[n] = _scored(n, status, message, ex.points, reasons)
+        result.exercises[n] = _scored(n, status, message, checks.CATALOGUE[n].points, reasons,
+                                      review)
     for qid in questions_of(notebook):
-        question = questions.QUESTIONS[qid]
-        if answers is None and outcome is not None and not stopped:
-            status, message = "error", problem or UNREADABLE_ANSWERS
-        else:
-            status, message = _judge_question(qid, (answers or {}).get("values", {}).get(qid), run)
+        status, message = _judge_question(qid, run)
         reasons = [f.reason for f in flags if f.exercise is None]
-        result.questions[qid] = _scored(qid, status, message, question.points, reasons)
-    result.executed = executed or nbformat.writes(nb)
+        result.questions[qid] = _scored(qid, status, message, questions.QUESTIONS[qid].points,
+                                        reasons, review)
+    result.executed = run.executed or nbformat.writes(nb)
     result.seconds = time.perf_counter() - start
     return result
 
@@ -435,7 +385,8 @@ def _find(root: Path, exclude) -> list[Path]:
 
 def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress: bool = True,
           sandbox: bool = True, seed: int | None = None, memory: int | str = 2 * 1024**3,
-          exclude=()) -> Report:
+          exclude=(), cell_timeout: float = CELL_TIMEOUT, disk: int | str = 256 * 1024**2,
+          max_notebook: tuple[int, int] = (SUBMISSION_LIMIT, MAX_CELLS)) -> Report:
     """Grade every ``.ipynb`` under ``submissions`` (recursively), in parallel.
 
     Parameters
@@ -458,6 +409,12 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
         Memory of each sandbox, in bytes or as ``"2G"``.
     exclude : iterable of path
         Files or folders under ``submissions`` not to grade (e.g. the feedback folder).
+    cell_timeout : float
+        Seconds each cell may run (> 0); a cell past it is interrupted and the run goes on.
+    disk : int or str
+        Size of the tmpfs that holds each kernel's working folder and ``/tmp``.
+    max_notebook : (int, int)
+        Bytes and cells a submission may have; a larger one is ``rejected``.
 
     Returns
     -------
@@ -479,7 +436,14 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
         raise ValueError(f"--jobs must be at least 1, not {jobs}")
     if seed is not None and not 0 <= seed < 2**63:
         raise ValueError(f"--seed must be a whole number >= 0, not {seed}")
-    limits = sandbox_limits(memory)
+    if not (isinstance(cell_timeout, (int, float)) and math.isfinite(cell_timeout)
+            and cell_timeout > 0):
+        raise ValueError(f"--cell-timeout must be a positive number of seconds, not {cell_timeout}")
+    max_bytes, max_cells = max_notebook
+    if not (int(max_bytes) > 0 and int(max_cells) > 0):
+        raise ValueError(f"--max-notebook must give a size and a cell count above 0, "
+                         f"not {max_notebook}")
+    limits = sandbox_limits(memory, disk)
     if sandbox:
         ok, why = sandboxing.available()
         if not ok:
@@ -507,7 +471,9 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
             start = time.perf_counter()
             try:
                 return grade_submission(path, root, seed=seed, timeout=timeout, limits=limits,
-                                        use_sandbox=sandbox, mpl_cache=mpl_cache)
+                                        use_sandbox=sandbox, mpl_cache=mpl_cache,
+                                        cell_timeout=cell_timeout, max_bytes=int(max_bytes),
+                                        max_cells=int(max_cells))
             except Exception as exc:  # one submission must never stop the run
                 return _not_graded(path, root, "error", f"{type(exc).__name__}: {str(exc)[:300]}", start)
 
@@ -524,12 +490,26 @@ def grade(submissions, timeout: float = 120.0, jobs: int | None = None, progress
     return report
 
 
-def sandbox_limits(memory) -> sandboxing.Limits:
-    """The sandbox's limits with ``memory`` (bytes, or an amount such as ``"2G"``)."""
+def sandbox_limits(memory, disk=256 * 1024**2) -> sandboxing.Limits:
+    """The sandbox's limits with ``memory`` and ``disk`` (bytes, or amounts such as ``"2G"``)."""
     memory_bytes = memory if isinstance(memory, int) else parse_memory(memory)
     if memory_bytes < 128 * 1024**2:
         raise ValueError(f"--memory must be at least 128M, not {memory_bytes} bytes")
-    return sandboxing.Limits(memory_bytes=memory_bytes)
+    disk_bytes = disk if isinstance(disk, int) else parse_disk(disk)
+    if disk_bytes < 16 * 1024**2:
+        raise ValueError(f"--disk must be at least 16M, not {disk_bytes} bytes")
+    return sandboxing.Limits(memory_bytes=memory_bytes, disk_bytes=disk_bytes)
+
+
+def parse_disk(text) -> int:
+    """Bytes from ``--disk``: ``"256M"``, ``"1G"`` (units of 1024); a ValueError otherwise."""
+    match = re.fullmatch(r"\s*(\d+(?:\.\d+)?)\s*([kmgt]?)(?:i?b)?\s*", str(text), re.I)
+    if not match:
+        raise ValueError(f"--disk takes an amount like 256M or 1G, not {text!r}")
+    value = int(float(match[1]) * 1024 ** " kmgt".index(match[2].lower() or " "))
+    if value < 16 * 1024**2:
+        raise ValueError(f"--disk must be at least 16M, not {text!r}")
+    return value
 
 
 def _progress_bar(total: int, show: bool):
