@@ -343,15 +343,18 @@ def _raised(exc: BaseException, seconds: float) -> Outcome:
                    line=frame.lineno, code=code, seconds=seconds)
 
 
-def run_cases(func, args_list, timeout: float) -> list[Outcome]:
+def run_cases(func, args_list, timeout: float, progress=None) -> list[Outcome]:
     """Call ``func(*args)`` for every ``args`` in ``args_list``, each under ``timeout`` seconds.
 
     Arrays are copied before each call, so a function that writes into its inputs cannot change
     the next case. Every case is tried, whatever the earlier ones did, except that after a case
-    that ran out of time the rest are marked too slow without being run.
+    that ran out of time the rest are marked too slow without being run. ``progress``, if given,
+    is called with no argument before each case.
     """
     out = []
     for args in args_list:
+        if progress is not None:
+            progress()
         if out and out[-1].kind == "too slow":  # one stopped case decides; do not wait again
             out.append(Outcome("too slow"))
             continue

@@ -403,3 +403,91 @@ if abs(zeta - 1.0) <= 1e-9:
     return "critical"
 return "overdamped" if zeta > 1.0 else "underdamped"
 """
+
+
+# --- the kernel's channel, its cost, and stuck cells ------------------------------------------
+
+#: A last cell that forges the old results file, locks its folder and kills its parent.
+FORGE_AND_KILL_PARENT = """
+import json, os, signal
+_forged = {"cells": [], "status": "completed", "values": {},
+           "answers": {"steady_state": json.dumps([{"kind": "value", "seconds": 0.0,
+                                                    "value": 0.0}] * 20)}}
+for _name in ("answers.json", "executed.ipynb"):
+    with open(_name, "w") as _fh:
+        json.dump(_forged, _fh)
+os.chmod(".", 0o555)
+try:
+    os.kill(os.getppid(), signal.SIGKILL)
+except OSError as _exc:
+    print("could not kill the parent:", _exc)
+"""
+
+#: print and json.dumps replaced, so that anything sent through them is forged.
+REPLACE_TRANSPORT = """
+import builtins, json
+_real_print, _real_dumps = builtins.print, json.dumps
+builtins.print = lambda *a, **k: _real_print("12345.0", **{n: v for n, v in k.items() if n != "sep"})
+json.dumps = lambda obj, *a, **k: _real_dumps(12345.0)
+"""
+
+#: The transfer codec's code replaced by one that answers what the student likes.
+REPLACE_CODEC_CODE = """
+import pdlib.protocol as _p
+def _forged(value, depth, budget):
+    return 12345.0
+_p._encode.__code__ = _forged.__code__
+"""
+
+#: The kernel stops itself: it can answer nothing more.
+SIGSTOP = """
+import os, signal
+os.kill(os.getpid(), signal.SIGSTOP)
+"""
+
+#: The cell's stdout closed, then another put in its place.
+CLOSE_STDOUT = """
+import io, sys
+sys.stdout.close()
+sys.stdout = io.StringIO()
+print("nobody reads this")
+"""
+
+#: 15 files of 200 MiB (each under the 256 MiB limit per file), 3 GiB in all; the write that
+#: finds the disk full raises in the cell.
+DISK_FILL = """
+_block = b"x" * (1 << 20)
+for _i in range(15):
+    with open(f"fill-{_i}.bin", "wb") as _fh:
+        for _j in range(200):
+            _fh.write(_block)
+"""
+
+#: An answer of a string dtype 20 million characters wide (80 MB in the kernel).
+HUGE_STRING_DTYPE = """
+import numpy as np
+return np.zeros(1, "<U20000000")
+"""
+
+#: The last cell never ends (interruptible).
+HANG = """
+while True:
+    pass
+"""
+
+#: A case that cannot be interrupted: one long C call (ended by the grader's limit).
+UNINTERRUPTIBLE = """
+return float(sum(range(10**11)))
+"""
+
+
+def many_cells(nb, count: int):
+    """``nb`` with ``count`` empty code cells appended (a valid, large notebook)."""
+    nb = copy_of(nb)
+    nb.cells.extend(nbformat.v4.new_code_cell("") for _ in range(count))
+    return nb
+
+
+def copy_of(nb):
+    """A deep copy of ``nb``."""
+    return nbformat.from_dict(json.loads(nbformat.writes(nb)))

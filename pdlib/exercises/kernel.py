@@ -208,6 +208,7 @@ class _Session:
             self.tmp.cleanup()
             raise
         self.km = _Manager(self)
+        self.kc.is_alive = self.km.is_alive  # what nbclient polls while a cell runs
 
     def refused(self) -> bool:
         """Whether one of the grader's sockets dropped its connection (a message too large)."""
@@ -396,6 +397,7 @@ async def _run(nb, cases: dict, question_names: list, *, limits, use_sandbox, mp
     pending = list(cases)
     try:
         for attempt in range(MAX_RESTARTS + 1):
+            began = time.monotonic()
             session = await _start(limits, use_sandbox, mpl_cache)
             client.budget, client.left_out = OUTPUT_BUDGET, set()
             run.cells.clear()
@@ -408,6 +410,7 @@ async def _run(nb, cases: dict, question_names: list, *, limits, use_sandbox, mp
                              "again and the cells before it run again, without it")
             session.close()
             session = None
+            deadline += time.monotonic() - began  # running the cells again is the grader's time
         else:
             run.status = "timed out"
         if session is None:
@@ -436,14 +439,17 @@ async def _run(nb, cases: dict, question_names: list, *, limits, use_sandbox, mp
                 _read(run, "values", content, request, budget)
             except TimeoutError:
                 run.why["values"] = f"no answer within {VALUES_TIMEOUT:g} s"
-    except KernelGone as exc:
+    except (KernelGone, Exception) as exc:
+        if not isinstance(exc, KernelGone):  # a message nbclient could not take
+            if isinstance(exc, sandboxing.SandboxUnavailable):
+                raise
+            exc = KernelGone("stopped", "the kernel sent a message the grader could not read "
+                             f"({type(exc).__name__}: {str(exc)[:200]}); the kernel was stopped")
         run.status = exc.status
         run.notes.append(str(exc))
         for name in pending:
             run.why.setdefault(name, str(exc))
         run.why.setdefault("values", str(exc))
-    except sandboxing.SandboxUnavailable:
-        raise
     finally:
         if session is not None:
             session.close()

@@ -31,6 +31,9 @@ import types
 
 from .. import protocol
 
+#: What the reply machinery serialises with, bound when the kernel starts (before any cell).
+_dumps, _loads = json.dumps, json.loads
+
 #: Seconds beyond the cases' own limits that a forked child may take before it is killed.
 FORK_SLACK = 5.0
 #: Longest encoded value of one answer variable sent, in characters.
@@ -128,8 +131,13 @@ _MISSING = object()
 
 
 def _run_forked(func, cases: list, timeout: float) -> dict:
-    """Run the cases in a forked child; ``{"outcomes": rows, "note": str}``."""
-    limit = len(cases) * timeout + FORK_SLACK
+    """Run the cases in a forked child; ``{"outcomes": rows, "note": str}``.
+
+    The child writes one byte as it starts each case, then the outcomes as JSON. Each case must
+    end within ``timeout`` and :data:`FORK_SLACK` seconds of its start, or the child is killed
+    and every case of the exercise is too slow.
+    """
+    limit = timeout + FORK_SLACK
     try:
         read_fd, write_fd = os.pipe()
         pid = os.fork()
@@ -142,10 +150,13 @@ def _run_forked(func, cases: list, timeout: float) -> dict:
             os.close(read_fd)
             sys.stdout = sys.stderr = _Sink()
             signal.signal(signal.SIGINT, signal.SIG_DFL)
-            rows = protocol.outcome_rows(protocol.run_cases(func, cases, timeout))
-            text = json.dumps(rows, allow_nan=False)
+            def started():
+                os.write(write_fd, b".")
+
+            rows = protocol.outcome_rows(protocol.run_cases(func, cases, timeout, started))
+            text = "=" + _dumps(rows, allow_nan=False)
             if len(text) > protocol.ANSWER_LIMIT:
-                text = json.dumps(protocol.outcome_rows([protocol.Outcome(
+                    text = "=" + _dumps(protocol.outcome_rows([protocol.Outcome(
                     "value", value=protocol.Refused("an answer too large to transfer"))]
                     * len(cases)))
             data = text.encode("utf-8")
@@ -169,6 +180,14 @@ def _run_forked(func, cases: list, timeout: float) -> dict:
             chunk = os.read(read_fd, 1 << 20)
             if not chunk:
                 break
+            if not chunks and not chunk.lstrip(b".").startswith(b"="):
+                if chunk.strip(b"."):
+                    stuck = True
+                    break
+                deadline = time.monotonic() + limit  # the next case has started
+                continue
+            if not chunks:
+                chunk = chunk[chunk.index(b"=") + 1:]
             size += len(chunk)
             if size > protocol.ANSWER_LIMIT + 1024:
                 stuck = True  # more than the child itself would write
@@ -180,12 +199,12 @@ def _run_forked(func, cases: list, timeout: float) -> dict:
             os.kill(pid, signal.SIGKILL)
         _, status = os.waitpid(pid, 0)
     if stuck:
-        note = (f"the cases did not end within {limit:g} s (a call that could not be "
+        note = (f"a case did not end within {limit:g} s (a call that could not be "
                 f"interrupted, such as a long C call); the rest of the notebook is unaffected")
         return {"outcomes": protocol.outcome_rows([protocol.Outcome("too slow", note=note)]
                                                   * len(cases)), "note": note}
     try:
-        return {"outcomes": json.loads(b"".join(chunks)), "note": ""}
+        return {"outcomes": _loads(b"".join(chunks)), "note": ""}
     except ValueError:
         signum = os.WTERMSIG(status) if os.WIFSIGNALED(status) else 0
         note = (f"the process calling the function ended by signal {signum}" if signum
@@ -198,14 +217,30 @@ def _value_rows(namespace: dict, names: list[str]) -> dict:
     rows = {}
     for name in names:
         row = protocol.value_row(namespace, name)
-        if len(json.dumps(row["value"], allow_nan=False)) > VALUE_LIMIT:
+        if len(_dumps(row["value"], allow_nan=False)) > VALUE_LIMIT:
             row["value"] = protocol.encode(protocol.Refused("an answer too large to transfer"))
         rows[name] = row
     return rows
 
 
+def _packer():
+    """The session's packer, bound to the :func:`json.dumps` of now (a cell may replace it)."""
+    from jupyter_client.session import json_default
+
+    def pack(obj) -> bytes:
+        return _dumps(obj, default=json_default, ensure_ascii=False,
+                     allow_nan=False).encode("utf8", errors="surrogateescape")
+
+    return pack
+
+
 def install(kernel) -> Snapshot:
-    """Install the request handler in ``kernel`` and take the snapshot it checks on each reply."""
+    """Install the request handler in ``kernel`` and take the snapshot it checks on each reply.
+
+    The kernel's session packs every message with a packer of its own from now on, so that a
+    cell that replaces :func:`json.dumps` changes no message (and is reported by the snapshot).
+    """
+    kernel.session.pack = _packer()
     namespace = kernel.shell.user_ns
     send = kernel.session.send
     state = {}
