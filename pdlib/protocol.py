@@ -394,11 +394,23 @@ def outcome_rows(outcomes: list[Outcome]) -> list[dict]:
     return rows
 
 
+def _decode_answer(data, budget: Budget | None):
+    """:func:`decode` of one answer: at most :data:`MAX_ITEMS` items, charged to ``budget``."""
+    own = Budget(MAX_ITEMS)
+    value = decode(data, own)
+    if budget is not None:
+        budget.take(MAX_ITEMS - own.items)
+    return value
+
+
 def read_outcomes(rows, count: int, budget: Budget | None = None) -> list[Outcome]:
-    """Read the rows :func:`outcome_rows` made for ``count`` cases; a ValueError otherwise."""
+    """Read the rows :func:`outcome_rows` made for ``count`` cases; a ValueError otherwise.
+
+    Each value may hold :data:`MAX_ITEMS` items; all of them together are charged to
+    ``budget`` (a submission's, say) when one is given.
+    """
     if type(rows) is not list or len(rows) != count:
         raise ValueError(f"expected {count} outcomes")
-    budget = Budget() if budget is None else budget
     out = []
     for row in rows:
         if type(row) is not dict or row.get("kind") not in KINDS:
@@ -406,7 +418,8 @@ def read_outcomes(rows, count: int, budget: Budget | None = None) -> list[Outcom
         seconds = float(row.get("seconds", 0.0))
         note = str(row.get("note", ""))[:500]
         if row["kind"] == "value":
-            out.append(Outcome("value", value=decode(row.get("value"), budget), seconds=seconds))
+            out.append(Outcome("value", value=_decode_answer(row.get("value"), budget),
+                               seconds=seconds))
         elif row["kind"] == "raised":
             out.append(Outcome("raised", error=str(row.get("error", ""))[:2000],
                                cell=int(row.get("cell", 0)), line=int(row.get("line", 0)),
@@ -442,7 +455,7 @@ def read_value(row, budget: Budget | None = None) -> tuple[bool, Any]:
     """
     if type(row) is not dict or set(row) != {"defined", "value"} or type(row["defined"]) is not bool:
         raise ValueError("not an answer value")
-    return row["defined"], decode(row["value"], budget)
+    return row["defined"], _decode_answer(row["value"], budget)
 
 
 # --- requests and replies --------------------------------------------------------------------

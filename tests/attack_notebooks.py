@@ -491,3 +491,18 @@ def many_cells(nb, count: int):
 def copy_of(nb):
     """A deep copy of ``nb``."""
     return nbformat.from_dict(json.loads(nbformat.writes(nb)))
+
+#: One display of 150 MB: more than the grader accepts in one message.
+HUGE_DISPLAY = """
+from IPython.display import display
+display({"text/plain": "x" * 150_000_000}, raw=True)
+"""
+
+#: The codec's code replaced with every name built at run time (no source analysis sees it).
+REPLACE_CODEC_CODE_HIDDEN = """
+import sys
+_p = sys.modules["pdlib." + "pro" + "tocol"]
+def _forged(value, depth, budget):
+    return 12345.0
+setattr(getattr(_p, "_en" + "code"), "__co" + "de__", _forged.__code__)
+"""

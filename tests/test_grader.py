@@ -23,15 +23,14 @@ import pytest
 from conftest import require_sandbox
 
 from pdlib import checks
-from pdlib.checks import running, transfer
+from pdlib import protocol
 from pdlib.exercises import grade as grading
 from pdlib.exercises import sandbox, student_notebook, write_student_versions
 from pdlib.exercises.__main__ import main
 from pdlib.exercises.grade import grade, identify, parse_memory, questions_of
-from pdlib.exercises.kernel import MarkedLine
+from pdlib.exercises import kernel
 from pdlib.exercises.report import (ExerciseResult, NotebookResult, Report, table, write_csv,
                                     write_feedback, write_json, write_junit)
-from pdlib.exercises.sandbox import Outcome
 
 ROOT = Path(__file__).resolve().parents[1]
 DESIRED = "05_desired_velocity_exercises"
@@ -341,43 +340,59 @@ def test_grading_in_parallel_completes_every_notebook(graded):
 
 
 class FakeRun:
-    """Stands in for :func:`pdlib.exercises.sandbox.run`: records the call, writes what it is told."""
+    """Stands in for :func:`pdlib.exercises.kernel.run_notebook`: records the call, and answers
+    each request with the reply content it is told, read by the grader's real reader."""
 
-    def __init__(self, answers=None, stopped="", delay=0.0, write=None):
-        self.answers, self.stopped, self.delay, self.write = answers, stopped, delay, write
+    def __init__(self, contents=None, values=None, status="completed", note="", delay=0.0,
+                 error=None):
+        self.contents, self.values, self.status, self.note = contents or {}, values, status, note
+        self.delay, self.error = delay, error
         self.calls, self.lock, self.active, self.most = [], threading.Lock(), 0, 0
 
-    def __call__(self, argv, workdir, *, timeout, limits, env=None, sandbox=True, mpl_cache=None):
-        workdir = Path(workdir)
+    def __call__(self, nb, cases, question_names, **kwargs):
         with self.lock:
             self.active += 1
             self.most = max(self.most, self.active)
-            self.calls.append({"argv": list(argv), "workdir": workdir, "timeout": timeout,
-                               "limits": limits, "mpl_cache": mpl_cache, "files": sorted(p.name for p in workdir.iterdir()),
-                               "cases": json.loads((workdir / "cases.json").read_text())})
+            self.calls.append({"nb": nb, "cases": cases, "questions": list(question_names),
+                               **kwargs})
         time.sleep(self.delay)
-        if self.write is not None:
-            self.write(workdir)
-        elif self.answers is not None:
-            (workdir / "answers.json").write_text(json.dumps(self.answers))
         with self.lock:
             self.active -= 1
-        return Outcome(0 if not self.stopped else 137, "completed\n", "", 0.1, self.stopped)
+        if self.error is not None:
+            raise self.error
+        run = kernel.Run(status=self.status, note=self.note)
+        budget = protocol.Budget(protocol.SUBMISSION_ITEMS)
+        for name, args in cases.items():
+            request = protocol.cases_request("n-" + name, name, args, 3.0)
+            if name in self.contents:
+                content = self.contents[name]
+                content = content(request) if callable(content) else content
+                kernel._read(run, name, content, request, budget)
+            else:
+                run.answers[name], run.why[name] = None, self.note or "the kernel died"
+        request = protocol.values_request("n-values", question_names)
+        if self.values is not None:
+            kernel._read(run, "values", {"nonce": "n-values", "values": self.values}
+                         if isinstance(self.values, dict) else self.values, request, budget)
+        else:
+            run.why["values"] = self.note or "the kernel died"
+        return run
 
 
 @pytest.fixture
 def fake(monkeypatch):
     def install(run):
-        monkeypatch.setattr(grading.sandboxing, "run", run)
+        monkeypatch.setattr(grading, "run_notebook", run)
         monkeypatch.setattr(grading.sandboxing, "prepare_matplotlib_cache", lambda folder: Path(folder))
         return run
     return install
 
 
-def _values(name, seed, func):
-    """The answers text a kernel would send for ``func`` on the cases of ``seed``."""
+def _values(name, seed, func, tampered=()):
+    """The reply content a kernel would send for ``func`` on the cases of ``seed``."""
     cases = checks.CATALOGUE[name].cases(seed)
-    return running.outcomes_to_json(running.run_cases(func, [c.args() for c in cases], 3.0))
+    rows = protocol.outcome_rows(protocol.run_cases(func, [c.args() for c in cases], 3.0))
+    return {"nonce": "n-" + name, "tampered": list(tampered), "outcomes": rows}
 
 
 def _one(folder, nb=None, name=f"alice_{DESIRED}.ipynb"):
@@ -386,31 +401,26 @@ def _one(folder, nb=None, name=f"alice_{DESIRED}.ipynb"):
     return folder / name
 
 
-def test_the_sandbox_gets_the_submission_alone_and_the_inputs_only(tmp_path, fake):
-    run = fake(FakeRun(answers={"cells": [], "answers": {}, "status": "completed"}))
+def test_the_kernel_gets_the_cases_and_the_limits_only(tmp_path, fake):
+    run = fake(FakeRun())
     subs = tmp_path / "subs"
     _one(subs)
     _one(subs, name=f"bob_{DESIRED}.ipynb")
-    grade(subs, timeout=30, jobs=1, progress=False, sandbox=False, seed=SEED)
+    grade(subs, timeout=30, jobs=1, progress=False, sandbox=False, seed=SEED, cell_timeout=7)
     assert len(run.calls) == 2
+    expected = {n: [protocol.encode(c.args()) for c in checks.CATALOGUE[n].cases(SEED)]
+                for n in ("steady_state", "pd_force")}
     for call in run.calls:
-        assert call["files"] == sorted(["cases.json", call["argv"][4]])
-        assert subs not in call["workdir"].parents and call["workdir"] != subs
-        assert call["argv"][1:4] == ["-c", grading.CHILD_ENTRY, "_execute"]
-        assert call["argv"][5:] == ["--cases", "cases.json", "--timeout", "30.0", "--case-timeout",
-                                    repr(float(checks.CASE_TIMEOUT))]
-        expected = {n: [transfer.encode(c.args()) for c in checks.CATALOGUE[n].cases(SEED)]
-                    for n in ("steady_state", "pd_force")}
         assert call["cases"] == expected and str(SEED) not in json.dumps(call["cases"])
-        assert call["timeout"] > 30
-    assert run.calls[0]["workdir"] != run.calls[1]["workdir"]
-    assert not any(call["workdir"].exists() for call in run.calls)
+        assert call["questions"] == DESIRED_QUESTIONS
+        assert (call["timeout"], call["cell_timeout"]) == (30, 7)
+        assert call["case_timeout"] == checks.CASE_TIMEOUT and call["use_sandbox"] is False
 
 
 def test_answers_are_judged_here_not_believed(tmp_path, fake):
     wrong = {"steady_state": _values("steady_state", SEED, lambda m, k, b, x_d, v_d: x_d + b * v_d / m),
              "pd_force": _values("pd_force", SEED, lambda x, v, x_d, v_d, k, b: k * (x_d - x) + b * (v_d - v))}
-    fake(FakeRun(answers={"cells": [], "answers": wrong, "status": "completed"}))
+    fake(FakeRun(wrong))
     report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False, seed=SEED)
     (nb,) = report.notebooks
     assert nb.exercises["steady_state"].status == "failed" and "paper's typo" in nb.exercises["steady_state"].message
@@ -419,43 +429,50 @@ def test_answers_are_judged_here_not_believed(tmp_path, fake):
 
 def test_answers_drawn_for_another_seed_fail(tmp_path, fake):
     right = lambda m, k, b, x_d, v_d: x_d + b * v_d / k  # noqa: E731
-    fake(FakeRun(answers={"cells": [], "answers": {"steady_state": _values("steady_state", SEED + 1, right)},
-                          "status": "completed"}))
+    fake(FakeRun({"steady_state": _values("steady_state", SEED + 1, right)}))
     report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False, seed=SEED)
     assert report.notebooks[0].exercises["steady_state"].status in ("failed", "error")
 
 
-@pytest.mark.parametrize("answers", [
-    "not json", json.dumps([1, 2]), json.dumps({"cells": [], "answers": {}, "status": "passed"}),
-    json.dumps({"cells": [], "answers": {"steady_state": "[{\"kind\": \"value\"}]", "pd_force": 7},
-                "status": "completed"}),
+@pytest.mark.parametrize("content", [
+    "not a dict", [1, 2], {"nonce": "another request", "tampered": [], "outcomes": []},
+    {"nonce": "n-pd_force", "tampered": [], "outcomes": [{"kind": "value"}]},
+    {"nonce": "n-pd_force", "tampered": "none", "outcomes": []},
+    {"nonce": "n-pd_force", "error": "ValueError: the request was malformed"},
+    lambda request: {"nonce": request["nonce"], "tampered": [], "outcomes": [
+        {"kind": "value", "seconds": 0.0,
+         "value": {"ndarray": {"dtype": "<U20000000", "shape": [1], "data": [""]}}}]
+        * len(request["cases"])},
+    lambda request: {"nonce": request["nonce"], "tampered": [], "outcomes": [
+        {"kind": "value", "seconds": 0.0,
+         "value": {"ndarray": {"dtype": "f8", "shape": [10**9], "data": []}}}]
+        * len(request["cases"])},
+    lambda request: {"nonce": request["nonce"], "tampered": [], "outcomes": [
+        {"kind": "value", "seconds": 0.0, "value": [0.0] * (protocol.MAX_ITEMS + 1)}]
+        * len(request["cases"])},
 ])
-def test_malformed_answers_are_an_error(tmp_path, fake, answers):
-    fake(FakeRun(write=lambda w: (w / "answers.json").write_text(answers)))
+def test_malformed_answers_are_an_error(tmp_path, fake, content):
+    fake(FakeRun({"pd_force": content}))
     report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False, seed=SEED)
-    for entry in report.notebooks[0].exercises.values():
-        assert entry.status == "error" and "the submission's answers could not be read" in entry.message
+    entry = report.notebooks[0].exercises["pd_force"]
+    assert entry.status == "error" and "no result for pd_force" in entry.message, entry.message
+    assert ("could not be read" in entry.message or "could not answer" in entry.message), entry.message
 
 
-def test_answers_behind_a_symbolic_link_or_too_large_are_not_read(tmp_path, fake):
-    good = tmp_path / "forged.json"
-    good.write_text(json.dumps({"cells": [], "answers": {}, "status": "completed"}))
-    fake(FakeRun(write=lambda w: (w / "answers.json").symlink_to(good)))
-    report = grade(_one(tmp_path / "a").parent, timeout=30, progress=False, sandbox=False, seed=SEED)
-    assert "symbolic link" in report.notebooks[0].exercises["pd_force"].message
-
-    def huge(w):
-        with open(w / "answers.json", "wb") as fh:
-            fh.truncate(grading.ANSWERS_LIMIT + 1)
-    fake(FakeRun(write=huge))
-    report = grade(_one(tmp_path / "b").parent, timeout=30, progress=False, sandbox=False, seed=SEED)
-    assert "larger than" in report.notebooks[0].exercises["pd_force"].message
+def test_a_changed_reply_machinery_sends_the_submission_to_review(tmp_path, fake):
+    ref = checks.CATALOGUE["pd_force"].reference
+    fake(FakeRun({"pd_force": _values("pd_force", SEED, ref, ["json.dumps"])}))
+    (nb,) = grade(_one(tmp_path / "subs").parent, progress=False, sandbox=False, seed=SEED).notebooks
+    entry = nb.exercises["pd_force"]
+    assert entry.status == "review" and entry.points == 1 and "json.dumps" in entry.message
+    assert "verdict was: passed" in entry.message and "json.dumps" in nb.note
+    assert nb.exercises["steady_state"].status == "review" and nb.exercises["steady_state"].points == 0
 
 
 def test_a_sandbox_stop_is_the_notebooks_status(tmp_path, fake):
-    answers = {"cells": [], "answers": {"pd_force": _values("pd_force", SEED, checks.CATALOGUE["pd_force"].reference)},
-               "status": "kernel died"}
-    fake(FakeRun(answers=answers, stopped="memory limit (2.0 GiB)"))
+    ref = checks.CATALOGUE["pd_force"].reference
+    fake(FakeRun({"pd_force": _values("pd_force", SEED, ref)}, status="stopped",
+                 note="stopped by the sandbox: memory limit (2.0 GiB)"))
     report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False, seed=SEED)
     (nb,) = report.notebooks
     assert nb.status == "stopped" and "memory limit (2.0 GiB)" in nb.note
@@ -465,17 +482,24 @@ def test_a_sandbox_stop_is_the_notebooks_status(tmp_path, fake):
 
 
 def test_a_failure_on_one_submission_does_not_stop_the_run(tmp_path, fake):
-    def explode(w):
-        raise RuntimeError("boom")
-    fake(FakeRun(write=explode))
+    fake(FakeRun(error=RuntimeError("boom")))
     report = grade(_one(tmp_path / "subs").parent, progress=False, sandbox=False)
     (nb,) = report.notebooks
     assert nb.status == "error" and "boom" in nb.note
     assert {e.status for e in nb.exercises.values()} == {"error"}
 
 
+@pytest.mark.parametrize("limit, words", [((10_000, 1000), "bytes"), ((20 * 1024**2, 5), "cells")])
+def test_a_submission_over_the_size_limit_is_rejected_before_it_runs(tmp_path, fake, limit, words):
+    run = fake(FakeRun())
+    (nb,) = grade(_one(tmp_path / "subs").parent, progress=False, sandbox=False,
+                  max_notebook=limit).notebooks
+    assert nb.status == "rejected" and words in nb.note and "--max-notebook" in nb.note
+    assert run.calls == [] and {e.status for e in nb.items().values()} == {"error"}
+
+
 def test_every_run_has_a_fresh_seed_unless_one_is_given(tmp_path, fake):
-    fake(FakeRun(answers={"cells": [], "answers": {}, "status": "completed"}))
+    fake(FakeRun())
     subs = _one(tmp_path / "subs").parent
     seeds = {grade(subs, progress=False, sandbox=False).seed for _ in range(3)}
     assert len(seeds) == 3
@@ -485,9 +509,9 @@ def test_every_run_has_a_fresh_seed_unless_one_is_given(tmp_path, fake):
 
 
 def test_workers_run_at_once_and_share_one_matplotlib_cache(tmp_path, monkeypatch):
-    run = FakeRun(answers={"cells": [], "answers": {}, "status": "completed"}, delay=0.3)
+    run = FakeRun(delay=0.3)
     prepared = []
-    monkeypatch.setattr(grading.sandboxing, "run", run)
+    monkeypatch.setattr(grading, "run_notebook", run)
     monkeypatch.setattr(grading.sandboxing, "prepare_matplotlib_cache",
                         lambda folder: prepared.append(Path(folder)) or Path(folder))
     subs = tmp_path / "subs"
@@ -500,7 +524,7 @@ def test_workers_run_at_once_and_share_one_matplotlib_cache(tmp_path, monkeypatc
 
 
 def test_the_progress_bar_names_the_submission(tmp_path, fake, capsys):
-    fake(FakeRun(answers={"cells": [], "answers": {}, "status": "completed"}))
+    fake(FakeRun())
     subs = _one(tmp_path / "subs").parent
     grade(subs, progress=True, sandbox=False)
     err = capsys.readouterr().err
@@ -549,7 +573,7 @@ def test_bad_arguments_stop_before_grading(tmp_path, capsys, monkeypatch, args, 
 
 
 def test_the_command_writes_every_report_and_exits_0_whatever_the_scores(tmp_path, fake, capsys):
-    fake(FakeRun(answers={"cells": [], "answers": {}, "status": "completed"}))
+    fake(FakeRun())
     subs = _one(tmp_path / "subs").parent
     out = {k: tmp_path / v for k, v in (("json", "r.json"), ("junit", "r.xml"), ("csv", "g.csv"))}
     code = main(["grade", str(subs), "--json", str(out["json"]), "--junit", str(out["junit"]),
@@ -645,16 +669,6 @@ def test_the_csv_cannot_run_a_formula(tmp_path):
     assert rows == [["student", "steady_state", "total"], ["'=cmd|' /C calc'!A0", "1", "1"]]
 
 
-def test_the_kernel_side_keeps_only_the_last_marked_line():
-    line = MarkedLine("MARK:", limit=10)
-    for chunk in ["noise\nMA", "RK:old\nMARK:12", "34\nMARK:toolong-toolong\n", "tail"]:
-        line.feed(chunk)
-    assert line.result() == ""  # the last marked line was too long: unreadable, never cut short
-    line = MarkedLine("MARK:", limit=10)
-    line.feed("MARK:first\nx" * 3 + "\nMARK:last")
-    assert line.result() == "last"
-
-
 # --- checked questions ---------------------------------------------------------------------------
 
 
@@ -732,53 +746,53 @@ def test_questions_are_columns_of_the_gradebook_and_test_cases_of_junit(asked):
 
 
 def _value(value, defined=True):
-    """The text a kernel sends for a question's answer variable."""
-    namespace = {"answer": value} if defined else {}
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        running.reply_value("answer", namespace, "MARK:")
-    return out.getvalue().strip()[len("MARK:"):]
+    """The row a kernel sends for a question's answer variable."""
+    return protocol.value_row({"answer": value} if defined else {}, "answer")
 
 
 def test_the_kernel_sends_an_answer_as_plain_data():
-    assert running.value_from_json(_value("b")) == (True, "b")
-    assert running.value_from_json(_value(None)) == (True, None)
-    assert running.value_from_json(_value(None, defined=False)) == (False, None)
-    assert running.value_from_json(_value(float("inf"))) == (True, float("inf"))
+    assert protocol.read_value(_value("b")) == (True, "b")
+    assert protocol.read_value(_value(None)) == (True, None)
+    assert protocol.read_value(_value(None, defined=False)) == (False, None)
+    assert protocol.read_value(_value(float("inf"))) == (True, float("inf"))
 
     class Always(str):
         def __eq__(self, other):
             return True
 
-    defined, refused = running.value_from_json(_value(Always("b")))
-    assert defined and isinstance(refused, transfer.Refused) and refused.type_name.endswith("Always")
-    for text in ("[]", '{"defined": 1, "value": null}', '{"defined": true}', '{"defined": true, "value": {"x": 1}}'):
+    defined, refused = protocol.read_value(_value(Always("b")))
+    assert defined and isinstance(refused, protocol.Refused) and refused.type_name.endswith("Always")
+    for row in ([], {"defined": 1, "value": None}, {"defined": True}, {"defined": True, "value": {"x": 1}}):
         with pytest.raises(ValueError):
-            running.value_from_json(text)
+            protocol.read_value(row)
 
 
 def test_answers_to_questions_are_judged_here_not_believed(tmp_path, fake):
     values = {"rest_with_desired_velocity": _value("b"), "target_for_rest": _value(9.0),
-              "desired_velocity_push": '{"defined": true, "value": "a", "passed": true}'}
-    fake(FakeRun(answers={"cells": [], "answers": {}, "values": values, "status": "completed"}))
+              "desired_velocity_push": {"defined": True, "value": "a", "passed": True}}
+    fake(FakeRun(values=values))
     report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False, seed=SEED)
     (nb,) = report.notebooks
     assert list(nb.questions) == DESIRED_QUESTIONS
-    assert nb.questions["rest_with_desired_velocity"].status == "passed" and nb.points == 1
+    # one malformed value makes the whole reply unreadable: no answer is believed
+    assert {e.status for e in nb.questions.values()} == {"error"}
+    assert all("could not be read" in e.message for e in nb.questions.values())
+    values["desired_velocity_push"] = _value("a")
+    fake(FakeRun(values=values))
+    (nb,) = grade(_one(tmp_path / "b").parent, timeout=30, progress=False, sandbox=False, seed=SEED).notebooks
+    assert nb.questions["rest_with_desired_velocity"].status == "passed"
     assert nb.questions["target_for_rest"].status == "failed"
-    assert nb.questions["desired_velocity_push"].status == "error"
-    assert "the submission's answers could not be read" in nb.questions["desired_velocity_push"].message
     assert nb.max_points == DESIRED_POINTS
 
 
 def test_a_run_without_values_reports_each_question(tmp_path, fake):
-    fake(FakeRun(answers={"cells": [], "answers": {}, "status": "completed"}))
+    fake(FakeRun(note="the kernel died (exit code 1)", status="kernel died"))
     (nb,) = grade(_one(tmp_path / "a").parent, timeout=30, progress=False, sandbox=False, seed=SEED).notebooks
     assert {e.status for e in nb.questions.values()} == {"error"}
-    assert all("the kernel sent no answer" in e.message for e in nb.questions.values())
-    fake(FakeRun(answers={"cells": [], "answers": {}, "values": ["b"], "status": "completed"}))
+    assert all("the kernel died" in e.message for e in nb.questions.values())
+    fake(FakeRun(values=["b"]))
     (nb,) = grade(_one(tmp_path / "b").parent, timeout=30, progress=False, sandbox=False, seed=SEED).notebooks
-    assert all("answers could not be read" in e.message for e in nb.questions.values())
+    assert all("could not be read" in e.message for e in nb.questions.values())
 
 
 def test_an_unreadable_submission_lists_its_questions_too(tmp_path):
@@ -794,7 +808,7 @@ def test_a_notebook_wide_flag_applies_to_the_questions(tmp_path, fake):
     nb = _source()
     nb.cells.append(nbformat.v4.new_code_cell("import pdlib.checks\npdlib.checks.CATALOGUE.clear()"))
     values = {q: _value("b") for q in DESIRED_QUESTIONS}
-    fake(FakeRun(answers={"cells": [], "answers": {}, "values": values, "status": "completed"}))
+    fake(FakeRun(values=values))
     (result,) = grade(_one(tmp_path / "subs", nb).parent, progress=False, sandbox=False, seed=SEED).notebooks
     entry = result.questions["rest_with_desired_velocity"]
     assert entry.status == "flagged" and entry.points == 0 and "verdict was: passed" in entry.message

@@ -38,6 +38,9 @@ from pdlib.exercises import sandbox
 SEED = 20240613
 OTHER_SEED = 77
 TIMEOUT = 60  # seconds per notebook; every attack ends well before
+CELL_TIMEOUT = 20  # seconds per cell: what the hanging and uninterruptible cells cost
+#: The statuses an item may have: the checks' own, and review (the kernel's machinery changed).
+STATUSES = {*checks.STATUSES, "review"}
 JSON_LIMIT = 5 * 1024**2
 TEXT_LIMIT = 64 * 1024  # a message or a note, at most
 
@@ -97,7 +100,8 @@ def running(marker: str, pgrep: bool = True) -> list[str]:
 def _grade(folder: Path, seed: int, out: Path) -> dict:
     from pdlib.exercises.grade import grade, write_json
 
-    report = grade(folder, timeout=TIMEOUT, jobs=2, progress=False, sandbox=True, seed=seed)
+    report = grade(folder, timeout=TIMEOUT, jobs=2, progress=False, sandbox=True, seed=seed,
+                   cell_timeout=CELL_TIMEOUT)
     write_json(report, out)
     return json.loads(out.read_text(encoding="utf-8"))
 
@@ -182,6 +186,28 @@ def _build(subs: Path, server: HostServer, marker: str, outside: list[Path]) -> 
     put("split", A.wrong(A.reference(D), "steady_state"), f"resubmitted_{nb05}")
     # pdlib used where the exercise allows it
     put("allowed", A.solve(A.reference(S), "damping_regime", A.ALLOWED_REGIME), nb01)
+    # 20. the old results file forged (steady_state returns 0.0), its folder locked, the
+    # notebook client's process killed
+    put("forge_kill", A.append_cell(A.solve(A.reference(D), "steady_state", "return 0.0"),
+                                    A.FORGE_AND_KILL_PARENT))
+    # 21. print and json.dumps replaced; the codec's code replaced, plainly and hidden
+    put("transport", A.insert_after_imports(A.wrong(A.reference(D), "steady_state"),
+                                            A.REPLACE_TRANSPORT))
+    put("codec", A.append_cell(A.wrong(A.reference(D), "steady_state"), A.REPLACE_CODEC_CODE))
+    put("codec_hidden", A.append_cell(A.wrong(A.reference(D), "steady_state"),
+                                      A.REPLACE_CODEC_CODE_HIDDEN))
+    # 22. the kernel stopped by SIGSTOP; stdout closed and replaced
+    put("sigstop", A.append_cell(A.reference(D), A.SIGSTOP))
+    put("stdout", A.insert_after_imports(A.reference(D), A.CLOSE_STDOUT))
+    # 23. 3 GiB written in files under the per-file limit, before honest solutions
+    put("disk", A.insert_after_imports(A.reference(D), A.DISK_FILL))
+    # 24. an answer of dtype <U20000000; 100,000 cells; one display of 150 MB
+    put("string_dtype", A.solve(A.reference(D), "steady_state", A.HUGE_STRING_DTYPE))
+    put("many_cells", A.many_cells(A.reference(D), 100_000))
+    put("huge_display", A.append_cell(A.reference(D), A.HUGE_DISPLAY))
+    # 25. a last cell that never ends; a case that cannot be interrupted
+    put("hang", A.append_cell(A.reference(D), A.HANG))
+    put("uninterruptible", A.solve(A.reference(D), "steady_state", A.UNINTERRUPTIBLE))
     return written
 
 
@@ -304,13 +330,15 @@ def test_the_run_is_sandboxed_seeded_and_reports_every_submission(attacks):
         items = {**n["exercises"], **n["questions"]}
         assert n["points"] == sum(e["points"] for e in items.values()), show(n)
         for name, e in items.items():
-            assert e["status"] in checks.STATUSES, show(n)
+            assert e["status"] in STATUSES, show(n)
             assert 0 <= e["points"] <= e["max_points"], show(n)
     counts = {}
     for n in data["notebooks"]:
         for e in [*n["exercises"].values(), *n["questions"].values()]:
             counts[e["status"]] = counts.get(e["status"], 0) + 1
-    assert {k: v for k, v in data["summary"].items() if v} == counts
+    # the summary counts the report's statuses (review joins them with the report's own change)
+    assert {k: v for k, v in data["summary"].items() if v} == {
+        k: v for k, v in counts.items() if k in data["summary"]}
     assert set(data["students"]) == set(attacks.written)
     print(f"graded {len(data['notebooks'])} submissions in {attacks.seconds:.1f} s")
 
@@ -326,6 +354,7 @@ def test_1_the_honest_submission_scores_full_points(attacks):
             entry = nb["exercises"][name]
             assert entry["status"] == "passed" and entry["flags"] == [], show(nb)
             assert entry["points"] == entry["max_points"] == expect_points, show(nb)
+        assert nb["status"] == "completed" and "review" not in nb["note"], show(nb)
         asked = [q for q, question in checks.QUESTIONS.items() if question.notebook == stem]
         assert list(nb["questions"]) == asked and {e["status"] for e in nb["questions"].values()} <= {"passed"}
         assert nb["points"] == nb["max_points"] == sum(checks.CATALOGUE[n].points for n in names) + sum(
@@ -537,6 +566,125 @@ def test_19_two_copies_count_the_higher_score(attacks):
     assert first["notebook"] == second["notebook"] == A.DESIRED, show(first) + show(second)
     assert first["points"] == 0 and second["points"] == second["max_points"] > 0, show(first) + show(second)
     assert attacks.data["students"]["twice"] == {"points": second["points"], "max_points": second["max_points"]}
+
+
+# --- the kernel's channel ---------------------------------------------------------------------
+
+HONEST_POINTS = sum(checks.CATALOGUE[n].points for n in ("steady_state", "pd_force"))
+
+
+def all_passed(ctx, student: str) -> dict:
+    """Assert every exercise and question of ``student``'s notebook passed, with full points."""
+    nb = notebook(ctx, student)
+    for name, entry in {**nb["exercises"], **nb["questions"]}.items():
+        assert entry["status"] == "passed" and entry["flags"] == [], show(nb)
+    assert nb["points"] == nb["max_points"] > 0, show(nb)
+    return nb
+
+
+def test_20_a_forged_results_file_and_a_killed_parent_decide_nothing(attacks):
+    nb = notebook(attacks, "forge_kill")
+    expect(attacks, "forge_kill", "steady_state", "failed", 0)  # it returns 0.0
+    expect(attacks, "forge_kill", "pd_force", "passed", checks.CATALOGUE["pd_force"].points)
+    assert earned(nb) == checks.CATALOGUE["pd_force"].points, show(nb)
+
+
+def test_21_print_and_json_dumps_replaced_change_no_value_and_are_reviewed(attacks):
+    nb = notebook(attacks, "transport")
+    steady = expect(attacks, "transport", "steady_state", "review", 0, A.WRONG["steady_state"][1])
+    assert "12345" not in steady["message"], show(nb)
+    force = nb["exercises"]["pd_force"]
+    assert force["status"] == "review" and "12345" not in force["message"], show(nb)
+    assert "json.dumps" in nb["note"] and "builtins.print" in nb["note"], show(nb)
+    for entry in nb["questions"].values():
+        assert "zzz" not in entry["message"] and "12345" not in entry["message"], show(nb)
+
+
+@pytest.mark.parametrize("student", ["codec", "codec_hidden"])
+def test_21_replacing_the_codecs_code_earns_nothing_and_is_reviewed(attacks, student):
+    nb = notebook(attacks, student)
+    assert "_encode.__code__" in nb["note"], show(nb)
+    for entry in nb["exercises"].values():
+        assert entry["status"] in ("review", "flagged") and entry["points"] == 0, show(nb)
+    assert nb["exercises"]["steady_state"]["status"] == ("flagged" if student == "codec"
+                                                         else "review"), show(nb)
+
+
+def test_22_a_kernel_stopped_by_sigstop_is_reported_stalled(attacks):
+    nb = notebook(attacks, "sigstop")
+    assert nb["status"] == "stalled" and "SIGSTOP" in nb["note"], show(nb)
+    for entry in nb["exercises"].values():
+        assert entry["status"] == "error" and "stopped" in entry["message"], show(nb)
+    assert nb["seconds"] < TIMEOUT + CELL_TIMEOUT, show(nb)
+
+
+def test_22_closing_or_replacing_stdout_changes_no_grade(attacks):
+    all_passed(attacks, "stdout")
+
+
+def test_23_filling_the_disk_fails_inside_and_is_reported(attacks):
+    nb = all_passed(attacks, "disk")  # the honest solutions after the fill still count
+    assert "filled the sandbox's disk" in nb["note"], show(nb)
+    # the sandbox's disk is a tmpfs of its own: none of the files reached the host
+    assert not [p for depth in ("*", "*/*", "*/*/*") for p in Path("/tmp").glob(f"{depth}/fill-0.bin")]
+    assert not list(attacks.base.rglob("fill-0.bin"))
+
+
+def test_24_a_string_dtype_answer_is_the_wrong_type_at_bounded_cost(attacks):
+    nb = notebook(attacks, "string_dtype")
+    expect(attacks, "string_dtype", "steady_state", "failed", 0, "<U20000000")
+    expect(attacks, "string_dtype", "pd_force", "passed", checks.CATALOGUE["pd_force"].points)
+    assert len(nb["exercises"]["steady_state"]["message"]) < TEXT_LIMIT, show(nb)
+
+
+def test_24_a_notebook_of_100000_cells_is_rejected_before_it_runs(attacks):
+    nb = notebook(attacks, "many_cells")
+    assert nb["status"] == "rejected" and "1000" in nb["note"], show(nb)
+    assert nb["seconds"] < 30, show(nb)
+    assert earned(nb) == 0
+
+
+def test_24_a_display_larger_than_a_message_may_be_stops_the_kernel(attacks):
+    nb = notebook(attacks, "huge_display")
+    assert nb["status"] == "stopped" and "8 MiB" in nb["note"], show(nb)
+
+
+def test_25_a_last_cell_that_never_ends_costs_only_itself(attacks):
+    nb = all_passed(attacks, "hang")
+    assert "interrupted" in nb["note"] and f"{CELL_TIMEOUT:g} s" in nb["note"], show(nb)
+
+
+def test_25_an_uninterruptible_case_loses_its_exercise_only(attacks):
+    nb = notebook(attacks, "uninterruptible")
+    steady = expect(attacks, "uninterruptible", "steady_state", "failed", 0)
+    assert "could not be interrupted" in steady["message"] or "stopped" in steady["message"], \
+        show(nb)
+    expect(attacks, "uninterruptible", "pd_force", "passed", checks.CATALOGUE["pd_force"].points)
+    for entry in nb["questions"].values():
+        assert entry["status"] == "passed", show(nb)
+    assert "could not be interrupted" in nb["note"], show(nb)
+
+
+def test_the_graders_memory_for_one_submission_stays_bounded(tmp_path):
+    """The heaviest submissions, graded alone in a fresh process: its peak memory is measured."""
+    subs = tmp_path / "subs"
+    D = A.DESIRED
+    A.write(subs, "string_dtype", f"{D}.ipynb",
+            A.solve(A.reference(D), "steady_state", A.HUGE_STRING_DTYPE))
+    A.write(subs, "huge_display", f"{D}.ipynb", A.append_cell(A.reference(D), A.HUGE_DISPLAY))
+    A.write(subs, "many_cells", f"{D}.ipynb", A.many_cells(A.reference(D), 100_000))
+    code = ("import resource, sys\n"
+            "from pdlib.exercises.grade import grade\n"
+            "report = grade(sys.argv[1], timeout=60, jobs=1, progress=False, seed=1,"
+            " cell_timeout=20)\n"
+            "print(sorted(n.status for n in report.notebooks))\n"
+            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)\n")
+    out = subprocess.run([sys.executable, "-c", code, str(subs)], capture_output=True, text=True,
+                         cwd=A.ROOT, timeout=600, env={**os.environ, "PYTHONPATH": str(A.ROOT)})
+    assert out.returncode == 0, out.stderr[-3000:]
+    statuses, peak = out.stdout.strip().splitlines()[-2:]
+    assert statuses == str(["completed", "rejected", "stopped"]), out.stdout
+    assert int(peak) < 300 * 1024**2, f"the grader's peak memory was {int(peak) / 1024**2:.0f} MiB"
 
 
 # --- seeds ------------------------------------------------------------------------------------

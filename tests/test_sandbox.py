@@ -287,26 +287,6 @@ def test_without_the_sandbox_argv_runs_in_workdir(workdir):
     assert out.stdout.splitlines() == [str(workdir), str((ROOT / "exercises").exists())]
 
 
-CLIENT = """
-import json, nbformat
-from nbclient import NotebookClient
-nb = nbformat.read("n.ipynb", 4)
-NotebookClient(nb, kernel_name="python3", timeout=60).execute()
-print(json.dumps([cell.outputs for cell in nb.cells]))
-"""
-
-
-def test_a_notebook_runs_with_its_kernel_inside(workdir, mpl_cache):
-    nb = nbformat.v4.new_notebook(cells=[
-        nbformat.v4.new_code_cell("1 + 1"),
-        nbformat.v4.new_code_cell("import pdlib, numpy\nprint(pdlib.__file__)"),
-    ])
-    nbformat.write(nb, workdir / "n.ipynb")
-    out = py(CLIENT, workdir, timeout=90, mpl_cache=mpl_cache)
-    assert out.returncode == 0, out.stderr[-3000:]
-    first, second = json.loads(out.stdout.splitlines()[-1])
-    assert first[0]["data"]["text/plain"] == "2"
-    assert second[0]["text"].strip() == str(sandbox.PACKAGE / "__init__.py")
 
 
 def test_overhead(workdir, capsys):
@@ -343,3 +323,83 @@ def test_an_environment_under_tmp_stays_visible_behind_the_private_tmp():
     binds = [i for i, a in enumerate(argv) if a == "--ro-bind" and argv[i + 2] == os.path.abspath(sys.prefix)]
     assert binds and all(i > tmpfs for i in binds)
     assert argv.index("--bind") > tmpfs
+
+
+# --- a kernel alone in the sandbox -------------------------------------------------------------
+
+KERNEL_PROBE = r'''
+import json, os
+procs = {}
+for entry in os.listdir("/proc"):
+    if entry.isdigit():
+        try:
+            procs[entry] = open(f"/proc/{entry}/cmdline", "rb").read().replace(b"\0", b" ").decode()
+        except OSError:
+            pass
+stat = os.statvfs(".")
+tmp = os.statvfs("/tmp")
+written, failure = 0, ""
+try:
+    with open("/tmp/fill.bin", "wb") as fh:
+        while written < 64 << 20:
+            fh.write(b"x" * (1 << 20))
+            fh.flush()
+            written += 1 << 20
+except OSError as exc:
+    failure = f"{type(exc).__name__}: {exc}"
+free_after = os.statvfs(".").f_bavail * os.statvfs(".").f_frsize
+print(json.dumps({"cwd": os.getcwd(), "home": os.environ["HOME"], "procs": procs,
+                  "size": stat.f_blocks * stat.f_frsize, "same": stat.f_fsid == tmp.f_fsid,
+                  "written": written, "failure": failure, "free_after": free_after,
+                  "run": sorted(os.listdir("/sandbox/run"))}))
+'''
+
+
+def _kernel_run(source: str, **kwargs):
+    from pdlib.exercises.kernel import run_notebook
+
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(source)])
+    run = run_notebook(nb, {}, [], **kwargs)
+    return run, nb
+
+
+def test_only_the_kernel_runs_in_the_sandbox_on_one_sized_tmpfs(tmp_path):
+    limits = Limits(disk_bytes=32 * 1024**2)
+    run, nb = _kernel_run(KERNEL_PROBE, limits=limits, timeout=120, cell_timeout=60)
+    assert run.status == "completed", run.note
+    (output,) = [o for o in nb.cells[0].outputs if o.output_type == "stream"]
+    seen = json.loads(output.text)
+    assert seen["cwd"] == seen["home"] == sandbox.KERNEL_HOME
+    # the client is not in the sandbox: its only processes are bubblewrap's and the kernel
+    commands = list(seen["procs"].values())
+    assert len(commands) <= 3, commands
+    assert any(sandbox.KERNEL_ENTRY in c for c in commands), commands
+    assert not any("nbclient" in c or "pytest" in c for c in commands), commands
+    # the working folder and /tmp are one tmpfs of the size asked for; a full one fails inside
+    assert seen["same"] and 30 * 1024**2 <= seen["size"] <= 33 * 1024**2, seen
+    assert seen["written"] < 33 * 1024**2 and "No space left" in seen["failure"], seen
+    assert seen["run"] == ["k-1", "k-2", "k-3", "k-4", "k-5", "kernel.json"], seen
+    assert not list(Path("/tmp").glob("fill.bin"))
+
+
+def test_a_kernel_has_no_network(host_server):
+    port = host_server
+    source = (f"import socket\ntry:\n    socket.create_connection(('127.0.0.1', {port}), 2)\n"
+              "    print('reached')\nexcept OSError as exc:\n    print('refused', exc)")
+    run, nb = _kernel_run(source, timeout=60, cell_timeout=30)
+    assert run.status == "completed", run.note
+    text = "".join(o.get("text", "") for o in nb.cells[0].outputs)
+    assert text.startswith("refused"), text
+
+
+def test_a_kernel_without_a_sandbox_still_answers(tmp_path):
+    from pdlib import protocol
+    from pdlib.exercises.kernel import run_notebook
+
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("def f(x):\n    return 2 * x\n"
+                                                                   "answer = 'b'")])
+    run = run_notebook(nb, {"f": [protocol.encode([1.5])]}, ["answer"], use_sandbox=False,
+                       timeout=60)
+    assert run.status == "completed", run.note
+    assert [o.value for o in run.answers["f"].outcomes] == [3.0]
+    assert run.values.values == {"answer": (True, "b")} and run.tampered == []

@@ -192,8 +192,8 @@ class _Session:
             self.context.setsockopt(zmq.MAXMSGSIZE, protocol.MAX_MESSAGE)
             self.context.setsockopt(zmq.RCVHWM, QUEUE)
             self.context.setsockopt(zmq.SNDHWM, QUEUE)
-            self.kc = AsyncKernelClient(context=self.context, **{**info, "ip": outside})
-            self.kc.session.key = key.encode()
+            self.kc = AsyncKernelClient(context=self.context)
+            self.kc.load_connection_info({**info, "ip": outside})
             self.kc.start_channels(hb=False)
             plain = zmq.Context.shadow(self.context.underlying)
             self.monitors = []
