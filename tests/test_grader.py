@@ -489,7 +489,7 @@ def test_a_failure_on_one_submission_does_not_stop_the_run(tmp_path, fake):
     assert {e.status for e in nb.exercises.values()} == {"error"}
 
 
-@pytest.mark.parametrize("limit, words", [((10_000, 1000), "bytes"), ((20 * 1024**2, 5), "cells")])
+@pytest.mark.parametrize("limit, words", [((1000, 1000), "bytes"), ((20 * 1024**2, 5), "cells")])
 def test_a_submission_over_the_size_limit_is_rejected_before_it_runs(tmp_path, fake, limit, words):
     run = fake(FakeRun())
     (nb,) = grade(_one(tmp_path / "subs").parent, progress=False, sandbox=False,

@@ -229,6 +229,9 @@ def _judge(name: str, cases, run, source: dict[int, str]) -> tuple[str, str]:
         raised = _cell_error(run.cells, source, name)
         if raised:
             return "error", f"✘ {name}: {raised}"
+        if run.status != "completed":
+            return "error", (f"no result for {name}: the notebook {run.status} before it defined "
+                             f"{name} ({run.note})")
         if raised == "":
             return "error", f"✘ {name}: no function named {name} is defined in the notebook"
     try:

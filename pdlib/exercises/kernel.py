@@ -399,6 +399,10 @@ async def _run(nb, cases: dict, question_names: list, *, limits, use_sandbox, mp
         for attempt in range(MAX_RESTARTS + 1):
             began = time.monotonic()
             session = await _start(limits, use_sandbox, mpl_cache)
+            if attempt == 0:  # --timeout is for the cells: the kernel's start is not theirs
+                deadline = time.monotonic() + timeout
+            else:
+                deadline += time.monotonic() - began
             client.budget, client.left_out = OUTPUT_BUDGET, set()
             run.cells.clear()
             stuck = await _run_cells(session, client, nb, skip, run, deadline, cell_timeout)
@@ -411,6 +415,7 @@ async def _run(nb, cases: dict, question_names: list, *, limits, use_sandbox, mp
             session.close()
             session = None
             deadline += time.monotonic() - began  # running the cells again is the grader's time
+            began = time.monotonic()
         else:
             run.status = "timed out"
         if session is None:
