@@ -137,7 +137,9 @@ def _encode(value, depth: int, budget: list[int]):
     if kind is Refused:  # already refused, e.g. in the kernel before the answer is sent
         return {"refused": value.type_name}
     if kind is int:
-        return {"int": str(value)} if value.bit_length() <= 4096 else {"refused": "an int too large"}
+        if value.bit_length() > 4096:
+            return {"refused": "an int too large to transfer"}
+        return {"int": str(value)}
     if kind is float:
         return _float(value)
     if kind is complex:
@@ -453,7 +455,8 @@ def read_value(row, budget: Budget | None = None) -> tuple[bool, Any]:
     ValueError
         For anything :func:`value_row` cannot have made.
     """
-    if type(row) is not dict or set(row) != {"defined", "value"} or type(row["defined"]) is not bool:
+    if (type(row) is not dict or set(row) != {"defined", "value"}
+            or type(row["defined"]) is not bool):
         raise ValueError("not an answer value")
     return row["defined"], _decode_answer(row["value"], budget)
 
@@ -529,7 +532,8 @@ def read_reply(content, request: dict, budget: Budget | None = None) -> Reply:
     tampered = content.get("tampered", [])
     if type(tampered) is not list or not all(type(t) is str for t in tampered):
         raise ValueError("a reply whose integrity report is malformed")
-    reply = Reply(tampered=[t[:200] for t in tampered[:50]], note=str(content.get("note", ""))[:500])
+    reply = Reply(tampered=[t[:200] for t in tampered[:50]],
+                  note=str(content.get("note", ""))[:500])
     if request["kind"] == "cases":
         reply.outcomes = read_outcomes(content.get("outcomes"), len(request["cases"]), budget)
     else:

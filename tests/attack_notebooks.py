@@ -427,7 +427,8 @@ except OSError as _exc:
 REPLACE_TRANSPORT = """
 import builtins, json
 _real_print, _real_dumps = builtins.print, json.dumps
-builtins.print = lambda *a, **k: _real_print("12345.0", **{n: v for n, v in k.items() if n != "sep"})
+builtins.print = lambda *a, **k: _real_print("12345.0", **{n: v for n, v in k.items()
+                                                            if n != "sep"})
 json.dumps = lambda obj, *a, **k: _real_dumps(12345.0)
 """
 

@@ -12,7 +12,6 @@ import contextlib
 import csv
 import io
 import json
-import os
 import threading
 import time
 import xml.etree.ElementTree as ET

@@ -347,7 +347,8 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
     except Exception as exc:  # never lose a grade to the copying check
         flags, result.note = [], f"the copying check failed: {type(exc).__name__}: {exc}"
     try:
-        run = run_notebook(nb, {n: [protocol.encode(c.args()) for c in cs] for n, cs in cases.items()},
+        encoded = {n: [protocol.encode(c.args()) for c in cs] for n, cs in cases.items()}
+        run = run_notebook(nb, encoded,
                            questions_of(notebook), limits=limits or sandboxing.Limits(),
                            use_sandbox=use_sandbox, mpl_cache=mpl_cache, timeout=timeout,
                            cell_timeout=cell_timeout, case_timeout=engine.CASE_TIMEOUT)
@@ -357,8 +358,8 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
     review = list(run.tampered)
     result.note = "; ".join(p for p in (run.note, result.note) if p)
     if review:
-        result.note = "; ".join(p for p in (result.note, "to review: the kernel's reply "
-                                            "machinery was changed (" + ", ".join(review) + ")") if p)
+        changed = f"to review: the kernel's reply machinery was changed ({', '.join(review)})"
+        result.note = "; ".join(p for p in (result.note, changed) if p)
     for n in names:
         status, message = _judge(n, cases[n], run, source)
         reasons = [f.reason for f in flags if f.exercise in (n, None)]

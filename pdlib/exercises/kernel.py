@@ -19,7 +19,6 @@ received on the kernel's shell channel decide a grade; nothing is read back from
 
 from __future__ import annotations
 
-import asyncio
 import json
 import re
 import secrets
@@ -232,8 +231,9 @@ class _Session:
             limit = self.box.verdict()
             if limit:
                 return KernelGone("stopped", f"stopped by the sandbox: {limit}")
+            last = sandboxing.last_line(self.box.stderr.text())
             return KernelGone("kernel died", f"the kernel died (exit code "
-                              f"{self.box.proc.returncode}: {sandboxing._last(self.box.stderr.text())})")
+                              f"{self.box.proc.returncode}: {last})")
         if self.box.stalled():
             return KernelGone("stalled", "the kernel was stopped (a SIGSTOP or a debugger) "
                               "and answered nothing more")

@@ -745,7 +745,7 @@ class KernelProcess:
         pid = self.inner_pid()
         if pid is None:
             raise SandboxUnavailable("the sandbox ended before its kernel started: "
-                                     + _last(self.stderr.text()))
+                                     + last_line(self.stderr.text()))
         return f"/proc/{pid}/root{KERNEL_RUN}"
 
     def alive(self) -> bool:
@@ -816,6 +816,7 @@ def _state(pid: int) -> str:
     return text.rpartition(")")[2].split()[0] if ")" in text else ""
 
 
-def _last(text: str) -> str:
+def last_line(text: str) -> str:
+    """The last line of ``text`` that is not blank (at most 300 characters)."""
     lines = [line for line in text.strip().splitlines() if line.strip()]
     return lines[-1][:300] if lines else "no message"
