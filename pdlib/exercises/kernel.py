@@ -224,9 +224,15 @@ class _Session:
     def gone(self) -> KernelGone | None:
         """Why the kernel can no longer answer, or None while it can."""
         if self.refused():
-            return KernelGone("stopped", "the kernel sent a message larger than "
-                              f"{protocol.MAX_MESSAGE // 1024**2} MiB, which the grader refuses; "
-                              "the kernel was stopped")
+            # a kernel that ends drops its connections too: tell the two apart by its process
+            deadline = time.monotonic() + 2.0
+            while self.box.alive() and time.monotonic() < deadline:
+                time.sleep(0.05)
+            if self.box.alive():
+                self.box.close()
+                return KernelGone("stopped", "the kernel sent a message larger than "
+                                  f"{protocol.MAX_MESSAGE // 1024**2} MiB, which the grader "
+                                  "refuses; the kernel was stopped")
         if not self.box.alive():
             limit = self.box.verdict()
             if limit:
