@@ -1,10 +1,13 @@
-"""Run an untrusted command in a sandbox: bubblewrap namespaces, a cgroup, resource limits.
+"""Run untrusted code in a sandbox: bubblewrap namespaces, a cgroup, resource limits.
 
-The grader runs each submitted notebook, client and kernel together, through :func:`run`. Inside
-the sandbox the command sees, read-only, the system (``/usr`` and a few files of ``/etc``), the
-Python installation and the pdlib package folder; its working folder is the only place it can
-write. It has no network but a loopback of its own, a private ``/tmp``, ``/proc`` and ``/dev``,
-and its own process tree, all of which ends with it.
+The grader starts each submission's kernel, alone, as a :class:`KernelProcess`: the notebook
+client stays in the grader's process and reaches the kernel's socket files through
+``/proc/<pid>/root``. Inside the sandbox the kernel sees, read-only, the system (``/usr`` and a
+few files of ``/etc``), the Python installation and the pdlib package folder; its only writable
+places, the working folder and ``/tmp``, are one tmpfs of :attr:`Limits.disk_bytes`, in memory
+and charged to the cgroup. :func:`run` runs any command the same way, with a folder of the
+host's as its working folder. Either has no network but a loopback of its own, its own
+``/proc`` and ``/dev``, and its own process tree, all of which ends with it.
 
 Memory and the number of processes are limited for the whole sandbox by a fresh cgroup (v1 or
 v2) where one can be made (as root, or in a cgroup delegated to the user); elsewhere memory is
@@ -557,7 +560,7 @@ def run(argv, workdir, *, timeout, limits=Limits(), env=None, sandbox=True, mpl_
     Parameters
     ----------
     argv : sequence of str
-        The command, e.g. ``[sys.executable, "-m", "pdlib.exercises", "_execute", "nb.ipynb"]``.
+        The command, e.g. ``[sys.executable, "-c", "print(1)"]``.
     workdir : str or Path
         An existing folder: the command's working folder and ``HOME`` at its own path, and the
         only place it can write, so a results file to read back belongs in it. Treat what is
