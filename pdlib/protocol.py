@@ -145,9 +145,8 @@ def _encode(value, depth: int, budget: list[int]):
     if kind is complex:
         return {"complex": [_float(value.real), _float(value.imag)]}
     if isinstance(value, np.generic) and kind.__module__ == "numpy":
-        if value.dtype.kind not in _ARRAY_KINDS:
-            return {"refused": f"numpy scalar of dtype {value.dtype}"}
-        return _encode(value.item(), depth, budget)  # numpy's own scalar types only
+        # numpy's own scalar types only; a string one becomes a str, checked for its length
+        return _encode(value.item(), depth, budget)
     if kind is tuple or kind is list:
         if depth >= MAX_DEPTH:
             return {"refused": "an answer nested too deeply"}
