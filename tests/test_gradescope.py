@@ -19,7 +19,7 @@ from pathlib import Path
 import jsonschema
 import nbformat
 import pytest
-from conftest import require_sandbox
+from helpers import require_sandbox
 
 from pdlib.exercises import gradescope, student_notebook
 from pdlib.exercises.__main__ import main

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
-from conftest import require_sandbox
+from helpers import require_sandbox
 
 from pdlib import checks
 from pdlib.exercises import grade as grading

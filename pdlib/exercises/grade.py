@@ -42,6 +42,7 @@ from . import copying, intake
 from . import sandbox as sandboxing
 from .gradebooks import write_csv
 from .intake import exercise_notebooks, identify
+from .feedback import write_feedback
 from .kernel import run_notebook
 from .report import (
     SYMBOLS,
@@ -50,7 +51,6 @@ from .report import (
     Report,
     check_output_paths,
     table,
-    write_feedback,
     write_json,
     write_junit,
 )
@@ -229,7 +229,7 @@ def _scored(name: str, status: str, message: str, points: int, reasons: list[str
                    f"({earned}/{points}) until an instructor has read it.\n" + "\n".join(shown)
                    + f"\nThe check's own verdict was: {status}\n{message}")
         status = "review"
-    return ExerciseResult(status, message, earned, points, reasons, shown)
+    return ExerciseResult(status, message, earned, points, reasons, review=shown)
 
 
 def item_points(name: str) -> int:

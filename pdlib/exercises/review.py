@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from .. import checks
 from .cells import magic_call
 from .names import MISSING, described, dotted_name, literal_value
-from .publish import INSTALL_LINE, install_cell
+from .install import INSTALL_LINE, install_cell
 
 __all__ = ["ATTRIBUTES", "BUILTINS", "Concern", "MODULES", "PATHS", "ReviewWalk", "installed",
            "is_install_cell", "named_attribute", "watched_module", "watched_path"]

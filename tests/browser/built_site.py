@@ -11,6 +11,10 @@ ROOT = Path(__file__).resolve().parents[2]
 #: The full site (``make book``), which the browser tests visit.
 SITE = ROOT / "_build" / "html"
 SCREENSHOTS = ROOT / "_build" / "screenshots"
+#: The public site (``make book SOLUTIONS=0``), the one `make publish` publishes.
+PUBLIC = ROOT / "_build" / "public" / "html"
+#: axe-core, installed by npm (``make install``).
+AXE = ROOT / "node_modules" / "axe-core" / "axe.min.js"
 
 
 def toc_pages() -> list[str]:

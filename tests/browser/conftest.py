@@ -15,7 +15,7 @@ import urllib.request
 from pathlib import Path
 
 import pytest
-from built_site import ROOT, SCREENSHOTS, SITE, toc_pages
+from built_site import AXE, ROOT, SCREENSHOTS, SITE, toc_pages
 from survey import open_offline, survey_page
 
 CHROMIUM = os.environ.get("PDLIB_CHROMIUM", "/usr/bin/chromium")
@@ -74,7 +74,6 @@ def browser():
         b.close()
 
 
-AXE = ROOT / "node_modules" / "axe-core" / "axe.min.js"
 
 
 #: The colour modes each visit at a width measures (axe runs at the desktop width only).

@@ -1,7 +1,7 @@
 """The checked questions' forms on the exercise pages (_ext/checked_questions.py) in Chromium.
 
-On the full site (``make book``, in ``_build/html``) and on the public one (``make publish``, in
-``_build/publish/site``; or ``_build/html`` when it was the last built there): every option of
+On the full site (``make book``, in ``_build/html``) and on the public one (``make book
+SOLUTIONS=0``, in ``_build/public/html``): every option of
 every choice question and numbers inside and outside every number question's precision get the
 message the notebook's check gives (:meth:`pdlib.checks.Question.judge`). The page's SHA-256, grid
 and number formatting are compared with Python's hashlib, ``site_keys.grid_token`` and ``:g``.
@@ -21,12 +21,11 @@ import threading
 
 import numpy as np
 import pytest
-from conftest import AXE, ROOT, SITE
+from built_site import AXE, PUBLIC, SITE
 
 from pdlib.checks import QUESTIONS
 from pdlib.exercises import site_keys
 
-PUBLISHED_SITE = ROOT / "_build" / "publish" / "site"
 CHOICES = [q for q in QUESTIONS.values() if q.kind == "choice"]
 NUMBERS = [q for q in QUESTIONS.values() if q.kind == "number"]
 
@@ -40,13 +39,8 @@ catch (e) {}
 
 def site_of(edition: str):
     """The built site of ``edition`` ("full" or "public"), or None if it is not built."""
-    marker = ROOT / "_build" / ".site"
-    last = marker.read_text().strip() if marker.is_file() else ""
-    if edition == "full":
-        return SITE if last == "full" and (SITE / "index.html").is_file() else None
-    if last == "public" and (SITE / "index.html").is_file():
-        return SITE
-    return PUBLISHED_SITE if (PUBLISHED_SITE / "index.html").is_file() else None
+    root = SITE if edition == "full" else PUBLIC
+    return root if (root / "index.html").is_file() else None
 
 
 def page_of(question) -> str:
@@ -96,7 +90,7 @@ def serve(certificate):
             if root is None:
                 pytest.fail(
                     f"no {edition} site built: run `make book`"
-                    + (" and `make publish`" if edition == "public" else "")
+                    + (" SOLUTIONS=0" if edition == "public" else "")
                 )
             handler = functools.partial(_Quiet, directory=str(root))
             server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
