@@ -20,7 +20,7 @@ LAYERS = [
     ["analytic", "lambertw"],
     ["steps"],
     ["integrators", "stability", "settling"],
-    ["bvp", "keyframes", "tracking", "arm", "engines"],
+    ["bvp", "keyframes", "tracking", "arm", "engines", "protocol"],
     ["figures", "checks", "exercises"],
     ["__init__"],
 ]
