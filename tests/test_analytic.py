@@ -4,12 +4,11 @@ import control
 import mpmath
 import numpy as np
 import pytest
+from helpers import particles
 from scipy.integrate import solve_ivp
 
 import pdlib
 from pdlib import analytic
-
-from helpers import particles
 
 
 def rhs(m, k, b, x_d, v_d):

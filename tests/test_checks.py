@@ -1,6 +1,5 @@
 """pdlib.checks: every check passes the reference and rejects the known wrong answers, each with its hint."""
 
-import json
 import math
 import time
 

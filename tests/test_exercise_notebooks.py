@@ -1,6 +1,5 @@
 """The exercise notebooks and their generated student versions."""
 
-import json
 from pathlib import Path
 
 import nbformat

@@ -7,12 +7,11 @@ import warnings
 import control
 import numpy as np
 import pytest
+from helpers import particles
 from scipy.integrate import solve_ivp
 
 import pdlib
 from pdlib import _validate, integrators, steps
-
-from helpers import particles
 
 METHODS = pdlib.METHODS
 

@@ -1,6 +1,5 @@
 """Publishing the course: publish.yml, the install cell, the published folder, the workflows."""
 
-import copy
 import importlib.metadata
 import json
 import os
@@ -17,10 +16,20 @@ import yaml
 from pdlib import checks
 from pdlib.exercises import STUB, student_notebook
 from pdlib.exercises.grade import grade
-from pdlib.exercises.publish import (INSTALL_LINE, Settings, book_config, install_cell, is_install_cell,
-                                     load_settings, package_version, publish, requirements, wheel_name,
-                                     wheel_url, with_install_cell)
 from pdlib.exercises.public import solution_text, stage_public
+from pdlib.exercises.publish import (
+    INSTALL_LINE,
+    Settings,
+    install_cell,
+    is_install_cell,
+    load_settings,
+    package_version,
+    publish,
+    requirements,
+    wheel_name,
+    wheel_url,
+    with_install_cell,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent

@@ -3,14 +3,13 @@
 import mpmath
 import numpy as np
 import pytest
+from helpers import particles
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 from scipy.special import lambertw
 
 import pdlib
 from pdlib.settling import crossing_time, steps_to_settle, time_to_within
-
-from helpers import particles
 
 
 def _ivp_settling(eps, x0, v0, m, k, b, x_d, t_max):

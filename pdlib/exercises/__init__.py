@@ -8,7 +8,15 @@ Classroom template (:mod:`.classroom`). The checks that the notebooks call live 
 :mod:`pdlib.checks`.
 """
 
-from .student import BEGIN, END, STUB, MarkerError, strip_solutions, student_notebook, write_student_versions
+from .student import (
+    BEGIN,
+    END,
+    STUB,
+    MarkerError,
+    strip_solutions,
+    student_notebook,
+    write_student_versions,
+)
 
 __all__ = ["BEGIN", "END", "STUB", "MarkerError", "strip_solutions", "student_notebook",
            "write_student_versions"]

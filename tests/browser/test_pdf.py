@@ -14,8 +14,8 @@ import shutil
 import subprocess
 
 import pytest
-
 from built_site import ROOT, toc_pages
+
 from pdlib.exercises.public import solution_text
 
 PDF = ROOT / "_build" / "pdf" / "pd-control-course.pdf"

@@ -18,8 +18,8 @@ from pathlib import Path
 
 import nbformat
 import pytest
-
 from built_site import ROOT, toc_pages
+
 from pdlib import checks
 from pdlib.exercises import BEGIN, STUB, student_notebook
 from pdlib.exercises.grade import grade

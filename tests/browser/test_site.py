@@ -6,7 +6,6 @@ import json
 import re
 
 import pytest
-
 from built_site import ROOT, SCREENSHOTS, SITE, toc_pages
 
 PAGES = toc_pages()
