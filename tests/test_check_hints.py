@@ -103,7 +103,8 @@ def test_floor_division():
 def test_degrees_for_radians_in_the_resting_angle():
     from scipy.optimize import brentq
 
-    def pendulum_rest_angle(q_ref, kp, m, l, g):
+    # The student's signature, as the exercise notebook writes it (l for the length).
+    def pendulum_rest_angle(q_ref, kp, m, l, g):  # noqa: E741
         f = lambda q: kp * (q_ref - q) - m * g * l * math.sin(q)  # noqa: E731
         q = brentq(f, q_ref - m * g * l / kp - 1e-9, q_ref + m * g * l / kp + 1e-9, xtol=1e-15)
         return q * 180 / math.pi
@@ -112,7 +113,8 @@ def test_degrees_for_radians_in_the_resting_angle():
 
 
 def test_degrees_for_radians_in_computed_torque():
-    def computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g):
+    # The student's signature, as the exercise notebook writes it (l for the length).
+    def computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g):  # noqa: E741
         v = qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q)
         return m * l**2 * v + m * g * l * math.sin(q * math.pi / 180)
 

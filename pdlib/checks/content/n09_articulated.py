@@ -20,8 +20,8 @@ from ..registry import register
 NOTEBOOK = "09_articulated_exercises"
 
 
-def _ref_computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g):
-    return float(pendulum.computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g))
+def _ref_computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g):
+    return float(pendulum.computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g))
 
 
 def _cases_computed_torque(rng):
@@ -95,15 +95,15 @@ computed_torque = register(
         mistakes=[
             Mistake(
                 "no gravity compensation",
-                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g: (
-                    m * l * l * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q))
+                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: (
+                    m * length * length * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q))
                 ),
                 "missing gravity compensation: without + m g l sin(q) the pendulum sags below its "
                 "reference, and the error no longer obeys e'' + kd e' + kp e = 0.",
             ),
             Mistake(
                 "independent PD",
-                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g: (
+                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: (
                     kp * (q_ref - q) + kd * (qd_ref - qd)
                 ),
                 "that is plain joint PD, with no model: computed torque multiplies the desired "
@@ -111,25 +111,27 @@ computed_torque = register(
             ),
             Mistake(
                 "no feedforward",
-                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g: (
-                    m * l * l * (kd * (qd_ref - qd) + kp * (q_ref - q)) + m * g * l * math.sin(q)
+                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: (
+                    m * length * length * (kd * (qd_ref - qd) + kp * (q_ref - q))
+                    + m * g * length * math.sin(q)
                 ),
                 "the reference acceleration qdd_ref is missing: without it the joint lags a moving "
                 "reference (feedforward, as in the tracking chapter).",
             ),
             Mistake(
                 "gravity at reference",
-                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g: (
-                    m * l * l * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q))
-                    + m * g * l * math.sin(q_ref)
+                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: (
+                    m * length * length * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q))
+                    + m * g * length * math.sin(q_ref)
                 ),
                 "you compensate gravity at the reference angle; the exact law cancels the gravity "
                 "torque at the actual angle, m g l sin(q).",
             ),
             Mistake(
                 "small angle",
-                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g: (
-                    m * l * l * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q)) + m * g * l * q
+                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: (
+                    m * length * length * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q))
+                    + m * g * length * q
                 ),
                 "you compensate gravity with m g l q, the small-angle approximation sin q = q. It "
                 "holds only near the bottom (at q = 0.3 rad, q overstates sin q by 1.5 %, at 1.2 "
@@ -139,18 +141,18 @@ computed_torque = register(
             ),
             Mistake(
                 "error sign",
-                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g: (
-                    m * l * l * (qdd_ref + kd * (qd - qd_ref) + kp * (q - q_ref))
-                    + m * g * l * math.sin(q)
+                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: (
+                    m * length * length * (qdd_ref + kd * (qd - qd_ref) + kp * (q - q_ref))
+                    + m * g * length * math.sin(q)
                 ),
                 "the error terms have the wrong sign: with e = q_ref - q the feedback is "
                 "kp (q_ref - q) + kd (qd_ref - qd).",
             ),
             Mistake(
                 "degrees",
-                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, l, g: (
-                    m * l * l * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q))
-                    + m * g * l * math.sin(math.radians(q))
+                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: (
+                    m * length * length * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q))
+                    + m * g * length * math.sin(math.radians(q))
                 ),
                 "you converted q to radians before the sine (math.radians, or * pi / 180), as if "
                 "it were in degrees. The angles here are in radians already, and math.sin takes "
@@ -259,14 +261,14 @@ inertia_scaled_gains = register(
 G = 9.81
 
 
-def _ref_pendulum_rest_angle(q_ref, kp, m, l, g):
-    return float(pendulum.rest_angle(q_ref, kp, m, l, g))
+def _ref_pendulum_rest_angle(q_ref, kp, m, length, g):
+    return float(pendulum.rest_angle(q_ref, kp, m, length, g))
 
 
-def _gravity_pushing_up(q_ref, kp, m, l, g):
+def _gravity_pushing_up(q_ref, kp, m, length, g):
     """The resting angle of ``kp (q_ref - q) = -m g l sin q``: measured from the upward vertical,
     that is the pendulum's own equation."""
-    return math.pi + _ref_pendulum_rest_angle(q_ref - math.pi, kp, m, l, g)
+    return math.pi + _ref_pendulum_rest_angle(q_ref - math.pi, kp, m, length, g)
 
 
 def _cases_pendulum_rest_angle(rng):
@@ -279,9 +281,9 @@ def _cases_pendulum_rest_angle(rng):
         case(q_ref=1.0, kp=10.0, m=1.0, l=1.0, g=0.0),
     ]  # no gravity: no sag
     for _ in range(12):
-        m, l = float(rng.uniform(0.2, 5.0)), float(rng.uniform(0.2, 2.0))
-        kp = m * G * max(l, 1.0) * float(rng.uniform(1.3, 10.0))
-        out.append(case(q_ref=float(rng.uniform(-3.0, 3.0)), kp=kp, m=m, l=l, g=G))
+        m, length = float(rng.uniform(0.2, 5.0)), float(rng.uniform(0.2, 2.0))
+        kp = m * G * max(length, 1.0) * float(rng.uniform(1.3, 10.0))
+        out.append(case(q_ref=float(rng.uniform(-3.0, 3.0)), kp=kp, m=m, l=length, g=G))
     return out
 
 
@@ -300,7 +302,7 @@ pendulum_rest_angle = register(
         mistakes=[
             Mistake(
                 "no sag",
-                lambda q_ref, kp, m, l, g: q_ref,
+                lambda q_ref, kp, m, length, g: q_ref,
                 "you returned q_ref, as if the joint were the particle of the earlier chapters "
                 "with nothing else pushing on it. Gravity pulls with the torque -m g l sin q, and "
                 "at rest the spring has to carry it: kp (q_ref - q) = m g l sin q. The pendulum "
@@ -309,7 +311,7 @@ pendulum_rest_angle = register(
             ),
             Mistake(
                 "small angle",
-                lambda q_ref, kp, m, l, g: kp * q_ref / (kp + m * g * l),
+                lambda q_ref, kp, m, length, g: kp * q_ref / (kp + m * g * length),
                 "you replaced sin q by q (the small-angle approximation), which gives kp q_ref / "
                 "(kp + m g l). At these angles sin q is far from q: solve kp (q_ref - q) = m g l "
                 "sin q itself, for example with scipy.optimize.brentq between q_ref - m g l / kp "
@@ -317,7 +319,7 @@ pendulum_rest_angle = register(
             ),
             Mistake(
                 "gravity at the reference",
-                lambda q_ref, kp, m, l, g: q_ref - m * g * l * math.sin(q_ref) / kp,
+                lambda q_ref, kp, m, length, g: q_ref - m * g * length * math.sin(q_ref) / kp,
                 "you evaluated the weight's torque at the reference angle: q = q_ref - m g l "
                 "sin(q_ref) / kp. The load depends on where the pendulum actually rests, at q, not "
                 "at q_ref; that is one step of a fixed-point iteration, not its solution. Solve "
@@ -333,14 +335,14 @@ pendulum_rest_angle = register(
             ),
             Mistake(
                 "no lever arm",
-                lambda q_ref, kp, m, l, g: _ref_pendulum_rest_angle(q_ref, kp, m, 1.0, g),
+                lambda q_ref, kp, m, length, g: _ref_pendulum_rest_angle(q_ref, kp, m, 1.0, g),
                 "the weight m g acts at the distance l from the pivot, so its torque is "
                 "m g l sin q (N m), not m g sin q (N).",
             ),
             Mistake(
                 "degrees",
-                lambda q_ref, kp, m, l, g: math.degrees(
-                    _ref_pendulum_rest_angle(q_ref, kp, m, l, g)
+                lambda q_ref, kp, m, length, g: math.degrees(
+                    _ref_pendulum_rest_angle(q_ref, kp, m, length, g)
                 ),
                 "your angle is in degrees. q_ref is in radians, and so is the answer (math.sin and "
                 "numpy measure angles in radians): return the angle without math.degrees or "
