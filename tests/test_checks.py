@@ -13,13 +13,33 @@ MISTAKES = [(ex, mk) for ex in EXERCISES for mk in ex.mistakes]
 
 
 def test_catalogue_is_complete():
-    expected = {"damping_regime", "critical_damping", "critically_damped_position", "time_to_within",
-                "steady_state", "pd_force", "arrival_stiffness", "semi_implicit_euler_step",
-                "max_stable_dt", "computed_torque", "crossing_time", "ramp_lag", "feedforward_target",
-                "semi_implicit_max_dt", "inertia_scaled_gains", "setpoint_for_end_velocity",
-                "position_with_target", "slowest_segment", "stiffness_for_deadline",
-                "stable_pd_max_stiffness", "held_swing_lag", "pendulum_rest_angle",
-                "smooth_time_for_deadline", "smooth_damp_lag", "lerp_max_stable_rate"}
+    expected = {
+        "damping_regime",
+        "critical_damping",
+        "critically_damped_position",
+        "time_to_within",
+        "steady_state",
+        "pd_force",
+        "arrival_stiffness",
+        "semi_implicit_euler_step",
+        "max_stable_dt",
+        "computed_torque",
+        "crossing_time",
+        "ramp_lag",
+        "feedforward_target",
+        "semi_implicit_max_dt",
+        "inertia_scaled_gains",
+        "setpoint_for_end_velocity",
+        "position_with_target",
+        "slowest_segment",
+        "stiffness_for_deadline",
+        "stable_pd_max_stiffness",
+        "held_swing_lag",
+        "pendulum_rest_angle",
+        "smooth_time_for_deadline",
+        "smooth_damp_lag",
+        "lerp_max_stable_rate",
+    }
     assert set(checks.CATALOGUE) == expected
     for ex in EXERCISES:
         assert getattr(checks, ex.name) is ex
@@ -84,24 +104,42 @@ def test_a_raising_function_is_reported_with_its_input():
     def broken(m, k):
         raise ZeroDivisionError("oops")
 
-    with pytest.raises(checks.CheckFailed, match=r"critical_damping\(m=2.0, k=8.0\) your function raised "
-                                                 r"ZeroDivisionError: oops") as info:
+    with pytest.raises(
+        checks.CheckFailed,
+        match=r"critical_damping\(m=2.0, k=8.0\) your function raised "
+        r"ZeroDivisionError: oops",
+    ) as info:
         checks.critical_damping(broken)
     assert info.value.status == "error"
 
 
-@pytest.mark.parametrize("answer, match", [
-    (lambda m, k: "2", "expected the critical damping b_c \\(in kg/s\\), that is a single number"),
-    (lambda m, k: [2.0], "expected the critical damping b_c \\(in kg/s\\), that is a single number"),
-    (lambda m, k: None, "expected the critical damping b_c \\(in kg/s\\), that is a single number"),
-])
+@pytest.mark.parametrize(
+    "answer, match",
+    [
+        (
+            lambda m, k: "2",
+            "expected the critical damping b_c \\(in kg/s\\), that is a single number",
+        ),
+        (
+            lambda m, k: [2.0],
+            "expected the critical damping b_c \\(in kg/s\\), that is a single number",
+        ),
+        (
+            lambda m, k: None,
+            "expected the critical damping b_c \\(in kg/s\\), that is a single number",
+        ),
+    ],
+)
 def test_wrong_type(answer, match):
     with pytest.raises(checks.CheckFailed, match=match):
         checks.critical_damping(answer)
 
 
 def test_wrong_shape_and_type_for_arrays():
-    with pytest.raises(checks.CheckFailed, match="expected the positions x\\(t\\), one per time in t, that is an array of shape"):
+    with pytest.raises(
+        checks.CheckFailed,
+        match="expected the positions x\\(t\\), one per time in t, that is an array of shape",
+    ):
         checks.critically_damped_position(lambda t, x0, v0, m, k: np.zeros(len(t) + 1))
     with pytest.raises(checks.CheckFailed, match="that is an array of numbers"):
         checks.critically_damped_position(lambda t, x0, v0, m, k: [str(v) for v in t])
@@ -114,7 +152,10 @@ def test_wrong_shape_and_type_for_arrays():
 def test_non_vectorized_position_reports_the_error():
     with pytest.raises(checks.CheckFailed, match="raised TypeError"):
         checks.critically_damped_position(
-            lambda t, x0, v0, m, k: math.exp(-math.sqrt(k / m) * t) * (x0 + (v0 + x0 * math.sqrt(k / m)) * t))
+            lambda t, x0, v0, m, k: (
+                math.exp(-math.sqrt(k / m) * t) * (x0 + (v0 + x0 * math.sqrt(k / m)) * t)
+            )
+        )
 
 
 def test_too_slow_is_stopped():
@@ -161,19 +202,25 @@ def test_in_a_notebook_a_failure_shows_only_the_message():
     import nbformat
     from nbclient import NotebookClient
 
-    code = ("import pdlib.checks\n"
-            "def steady_state(m, k, b, x_d, v_d):\n"
-            "    return x_d + b * v_d / m\n"
-            "pdlib.checks.steady_state(steady_state)")
+    code = (
+        "import pdlib.checks\n"
+        "def steady_state(m, k, b, x_d, v_d):\n"
+        "    return x_d + b * v_d / m\n"
+        "pdlib.checks.steady_state(steady_state)"
+    )
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(code)])
-    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
     NotebookClient(nb, allow_errors=True, timeout=120).execute()
     (out,) = nb.cells[0].outputs
     assert out.output_type == "error" and out.ename == "CheckFailed"
     shown = "\n".join(out.traceback)
     assert shown.startswith("✘ steady_state is not right yet.")
     assert "the paper's typo" in shown
-    assert "Traceback" not in shown and "File \"" not in shown and "site-packages" not in shown
+    assert "Traceback" not in shown and 'File "' not in shown and "site-packages" not in shown
 
 
 def test_the_package_shows_the_engine_and_the_catalogue():
@@ -185,13 +232,15 @@ def test_the_package_shows_the_engine_and_the_catalogue():
     assert checks.__all__ == ["CheckFailed", "CATALOGUE", "STATUSES", *checks.CATALOGUE]
     assert checks.CASE_TIMEOUT == engine.CASE_TIMEOUT == 3.0
     assert not hasattr(checks, "RESULTS_ENV") and not hasattr(engine, "_record")
-    assert list(registry.ITEMS) == [*checks.CATALOGUE, *checks.QUESTIONS] or \
-        set(registry.ITEMS) == set(checks.CATALOGUE) | set(checks.QUESTIONS)
+    assert list(registry.ITEMS) == [*checks.CATALOGUE, *checks.QUESTIONS] or set(
+        registry.ITEMS
+    ) == set(checks.CATALOGUE) | set(checks.QUESTIONS)
     for item in registry.ITEMS.values():
         assert isinstance(item, registry.Item) and item.notebook
 
 
 # --- sharper feedback -------------------------------------------------------------------------
+
 
 def _regime_rule(rtol, relative_to_b=False):
     def damping_regime(m, k, b):
@@ -199,6 +248,7 @@ def _regime_rule(rtol, relative_to_b=False):
         if abs(b - bc) <= rtol * (b if relative_to_b else bc):
             return "critical"
         return "overdamped" if b > bc else "underdamped"
+
     return damping_regime
 
 
@@ -228,7 +278,9 @@ def test_near_critical_cases_stay_clear_of_every_rule():
     from pdlib.model import CRITICAL_RTOL
 
     distances = [abs(d) for d in n01_spring_mass._NEAR_CRITICAL]
-    assert min(distances) < CRITICAL_RTOL / 3 and any(CRITICAL_RTOL * 3 < d < 1e-7 / 3 for d in distances)
+    assert min(distances) < CRITICAL_RTOL / 3 and any(
+        CRITICAL_RTOL * 3 < d < 1e-7 / 3 for d in distances
+    )
     for rule in (CRITICAL_RTOL, 1e-7, 1e-6):
         assert all(d < rule / 2.5 or d > rule * 2.5 for d in distances), rule
     for case in checks.damping_regime.cases():
@@ -236,7 +288,9 @@ def test_near_critical_cases_stay_clear_of_every_rule():
         bc = 2.0 * math.sqrt(k * m)
         if b:
             gap = abs(b - bc) / bc
-            assert all(gap < rule / 2 or gap > rule * 2 for rule in (CRITICAL_RTOL, 1e-7, 1e-6)), case
+            assert all(gap < rule / 2 or gap > rule * 2 for rule in (CRITICAL_RTOL, 1e-7, 1e-6)), (
+                case
+            )
 
 
 def _crossing_with_rule(rtol):
@@ -247,6 +301,7 @@ def _crossing_with_rule(rtol):
         if k > 0 and abs(b - bc) <= rtol * bc:
             b = bc
         return float(settling.crossing_time(x0, v0, m, k, b, x_d))
+
     return crossing_time
 
 
@@ -256,9 +311,16 @@ def test_crossing_time_separates_the_critical_rule(capsys):
     for rtol in (1e-7, 1e-6):
         with pytest.raises(checks.CheckFailed, match=r"relative 1e-9"):
             checks.crossing_time(_crossing_with_rule(rtol))
-    near = [c for c in checks.crossing_time.cases() if c.kwargs["k"] > 0 and c.kwargs["b"] > 0
-            and 0 < abs(c.kwargs["b"] / (2 * math.sqrt(c.kwargs["k"] * c.kwargs["m"])) - 1) < 1e-6]
-    gaps = sorted(abs(c.kwargs["b"] / (2 * math.sqrt(c.kwargs["k"] * c.kwargs["m"])) - 1) for c in near)
+    near = [
+        c
+        for c in checks.crossing_time.cases()
+        if c.kwargs["k"] > 0
+        and c.kwargs["b"] > 0
+        and 0 < abs(c.kwargs["b"] / (2 * math.sqrt(c.kwargs["k"] * c.kwargs["m"])) - 1) < 1e-6
+    ]
+    gaps = sorted(
+        abs(c.kwargs["b"] / (2 * math.sqrt(c.kwargs["k"] * c.kwargs["m"])) - 1) for c in near
+    )
     assert gaps and gaps[0] < 3e-10 and gaps[-1] > 3e-9
 
 
@@ -268,6 +330,7 @@ def _time_to_within_lambertw(real):
     def time_to_within(eps, x0, m, k):
         w = lambertw(-eps / (math.e * x0), -1)
         return (-1 - (w.real if real else w)) / math.sqrt(k / m)
+
     return time_to_within
 
 
@@ -293,10 +356,13 @@ def test_a_complex_answer_elsewhere_still_names_the_real_part():
         checks.semi_implicit_euler_step(lambda x, v, dt, m, k, b, x_d: (1j, 0.0))
 
 
-@pytest.mark.parametrize("name, hint_words", [
-    ("computed_torque", "small-angle approximation sin q = q"),
-    ("semi_implicit_euler_step", "treated the damper implicitly"),
-])
+@pytest.mark.parametrize(
+    "name, hint_words",
+    [
+        ("computed_torque", "small-angle approximation sin q = q"),
+        ("semi_implicit_euler_step", "treated the damper implicitly"),
+    ],
+)
 def test_the_new_mistakes_are_catalogued(name, hint_words):
     assert any(hint_words in mk.hint for mk in checks.CATALOGUE[name].mistakes)
 
@@ -307,11 +373,21 @@ def _off_by(ex, relative):
         if isinstance(answer, tuple):
             return tuple(a * (1 + relative) for a in answer)
         return answer * (1 + relative)
+
     return student
 
 
-@pytest.mark.parametrize("name", ["time_to_within", "critically_damped_position", "semi_implicit_euler_step",
-                                  "arrival_stiffness", "setpoint_for_end_velocity", "critical_damping"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "time_to_within",
+        "critically_damped_position",
+        "semi_implicit_euler_step",
+        "arrival_stiffness",
+        "setpoint_for_end_velocity",
+        "critical_damping",
+    ],
+)
 def test_an_answer_close_but_outside_the_tolerance_is_told_so(name):
     ex = checks.CATALOGUE[name]
     with pytest.raises(checks.CheckFailed) as info:
@@ -327,7 +403,9 @@ def test_a_root_finder_stopped_early_is_told_so():
 
     def time_to_within(eps, x0, m, k):
         g = math.sqrt(k / m)
-        return brentq(lambda t: x0 * math.exp(-g * t) * (1 + g * t) - eps, 1e-9, 200 / g, xtol=1e-3, rtol=1e-5)
+        return brentq(
+            lambda t: x0 * math.exp(-g * t) * (1 + g * t) - eps, 1e-9, 200 / g, xtol=1e-3, rtol=1e-5
+        )
 
     with pytest.raises(checks.CheckFailed, match="root finder stopped too early"):
         checks.time_to_within(time_to_within)
@@ -351,8 +429,12 @@ def _named_function(tmp_path, source, name):
 def test_a_raising_function_shows_its_own_line(tmp_path):
     from pdlib.checks import running
 
-    broken = _named_function(tmp_path, "import math\ndef critical_damping(m, k):\n    ratio = k / m\n"
-                             "    return 2 * math.sqrt(-ratio) * m\n", "critical_damping")
+    broken = _named_function(
+        tmp_path,
+        "import math\ndef critical_damping(m, k):\n    ratio = k / m\n"
+        "    return 2 * math.sqrt(-ratio) * m\n",
+        "critical_damping",
+    )
     with pytest.raises(checks.CheckFailed) as info:
         checks.critical_damping(broken)
     message = str(info.value)
@@ -361,34 +443,53 @@ def test_a_raising_function_shows_its_own_line(tmp_path):
     # the grader judges outcomes sent back as JSON: the line survives the trip
     ex = checks.critical_damping
     cases = ex.cases()
-    outcomes = running.outcomes_from_json(running.outcomes_to_json(
-        running.run_cases(broken, [c.args() for c in cases], 3.0)), len(cases))
+    outcomes = running.outcomes_from_json(
+        running.outcomes_to_json(running.run_cases(broken, [c.args() for c in cases], 3.0)),
+        len(cases),
+    )
     verdict = ex.judge(cases, outcomes)
-    assert verdict.status == "error" and "at line 4: return 2 * math.sqrt(-ratio) * m" in verdict.message
+    assert (
+        verdict.status == "error"
+        and "at line 4: return 2 * math.sqrt(-ratio) * m" in verdict.message
+    )
 
 
 def test_in_a_notebook_a_raising_function_shows_its_cell_and_line():
     import nbformat
     from nbclient import NotebookClient
 
-    cells = ["import pdlib.checks",
-             "def critical_damping(m, k):\n    scale = 2.0\n    return scale * (k * m) ** 0.5 / (m - m)",
-             "pdlib.checks.critical_damping(critical_damping)"]
+    cells = [
+        "import pdlib.checks",
+        "def critical_damping(m, k):\n    scale = 2.0\n    return scale * (k * m) ** 0.5 / (m - m)",
+        "pdlib.checks.critical_damping(critical_damping)",
+    ]
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(c) for c in cells])
-    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
     NotebookClient(nb, allow_errors=True, timeout=120).execute()
     shown = "\n".join(nb.cells[-1].outputs[0].traceback)
     assert "raised ZeroDivisionError" in shown
-    assert ("at In [2] (def critical_damping(m, k):), line 3: return scale * (k * m) ** 0.5 / (m - m)"
-            in shown)
+    assert (
+        "at In [2] (def critical_damping(m, k):), line 3: return scale * (k * m) ** 0.5 / (m - m)"
+        in shown
+    )
 
 
 def test_return_rules_are_stated_once():
     from pdlib.checks import engine
 
     rules = engine.RETURN_RULES
-    for words in ("array_like of the right shape", "numpy.asarray", "a list of floats",
-                  "tuple or any sequence of two", "Python or numpy scalar", "0-d array"):
+    for words in (
+        "array_like of the right shape",
+        "numpy.asarray",
+        "a list of floats",
+        "tuple or any sequence of two",
+        "Python or numpy scalar",
+        "0-d array",
+    ):
         assert words in rules, words
 
 
@@ -402,7 +503,9 @@ def test_an_array_answer_may_be_any_array_like(capsys):
         checks.critically_damped_position(lambda t, *a: [[0.0, 1.0], [2.0]] + [0.0] * (len(t) - 2))
     with pytest.raises(checks.CheckFailed, match="that is an array of numbers .* dtype object"):
         checks.critically_damped_position(lambda t, *a: [None] * len(t))
-    with pytest.raises(checks.CheckFailed, match=r"that is an array of shape \(11,\) .*got shape \(10,\)"):
+    with pytest.raises(
+        checks.CheckFailed, match=r"that is an array of shape \(11,\) .*got shape \(10,\)"
+    ):
         checks.critically_damped_position(lambda *a: list(reference(*a))[1:])
 
 
@@ -414,7 +517,10 @@ def test_a_pair_may_be_any_sequence_of_two_and_a_number_any_scalar(capsys):
     checks.critical_damping(lambda m, k: np.float64(2 * math.sqrt(k * m)))
     checks.critical_damping(lambda m, k: np.array(2 * math.sqrt(k * m)))
     assert capsys.readouterr().out.count("cases passed") == 5
-    with pytest.raises(checks.CheckFailed, match="expected the new state \\(x_new, v_new\\), that is a tuple of two numbers .*any sequence of two"):
+    with pytest.raises(
+        checks.CheckFailed,
+        match="expected the new state \\(x_new, v_new\\), that is a tuple of two numbers .*any sequence of two",
+    ):
         checks.semi_implicit_euler_step(lambda *a: np.array([step(*a)]))
     with pytest.raises(checks.CheckFailed, match="in the returned pair, expected a single number"):
         checks.semi_implicit_euler_step(lambda *a: ("x", 1.0))
@@ -509,7 +615,9 @@ def test_none_is_not_attempted(q, capsys):
 
 def test_an_unknown_option_names_the_options():
     q = CHOICES[0]
-    with pytest.raises(checks.CheckFailed, match=r"'z' is not an option of .*: the options are 'a', 'b'"):
+    with pytest.raises(
+        checks.CheckFailed, match=r"'z' is not an option of .*: the options are 'a', 'b'"
+    ):
         checks.choice(q.id, "z")
 
 
@@ -525,20 +633,33 @@ class _Close(float):
         return 0.0
 
 
-@pytest.mark.parametrize("answer, match", [
-    (2, "must be the letter of one option, as a string"), (["a"], "got list"), (b"a", "bytes"),
-    (_Always("a"), "not plain data"), (np.str_("z"), "'z' is not an option"),
-])
+@pytest.mark.parametrize(
+    "answer, match",
+    [
+        (2, "must be the letter of one option, as a string"),
+        (["a"], "got list"),
+        (b"a", "bytes"),
+        (_Always("a"), "not plain data"),
+        (np.str_("z"), "'z' is not an option"),
+    ],
+)
 def test_a_choice_of_the_wrong_type_is_refused(answer, match):
     with pytest.raises(checks.CheckFailed, match=match):
         checks.choice(CHOICES[0].id, answer)
 
 
-@pytest.mark.parametrize("answer, match", [
-    ("0.7", "not a string: write it without quotes"), (True, "got bool"), (1 + 0j, "complex"),
-    ([0.7], "got list"), (np.array([0.7, 0.7]), "got ndarray"), (_Close(0.0), "not plain data"),
-    (float("nan"), "not finite"),
-])
+@pytest.mark.parametrize(
+    "answer, match",
+    [
+        ("0.7", "not a string: write it without quotes"),
+        (True, "got bool"),
+        (1 + 0j, "complex"),
+        ([0.7], "got list"),
+        (np.array([0.7, 0.7]), "got ndarray"),
+        (_Close(0.0), "not plain data"),
+        (float("nan"), "not finite"),
+    ],
+)
 def test_a_number_of_the_wrong_type_is_refused(answer, match):
     with pytest.raises(checks.CheckFailed, match=match):
         checks.number(NUMBERS[0].id, answer)
@@ -568,7 +689,10 @@ def test_each_known_wrong_number_gets_its_hint(q):
 
 
 def test_the_wrong_check_and_an_unknown_question_say_so():
-    with pytest.raises(checks.CheckFailed, match=f'is a number question: check it with pdlib.checks.number\\("{NUMBERS[0].id}"'):
+    with pytest.raises(
+        checks.CheckFailed,
+        match=f'is a number question: check it with pdlib.checks.number\\("{NUMBERS[0].id}"',
+    ):
         checks.choice(NUMBERS[0].id, "a")
     with pytest.raises(checks.CheckFailed, match="There is no question 'nope'"):
         checks.number("nope", 1.0)
@@ -585,8 +709,11 @@ def test_keys_are_not_readable_in_the_source():
     """The right option never stands next to its key: the source holds hashes, never a key() call."""
     source = "\n".join(Path(m.__file__).read_text(encoding="utf-8") for m in content.MODULES)
     tree = ast.parse(source)
-    assert not [n for n in ast.walk(tree) if isinstance(n, ast.Call)
-                and getattr(n.func, "id", getattr(n.func, "attr", "")) == "key"]
+    assert not [
+        n
+        for n in ast.walk(tree)
+        if isinstance(n, ast.Call) and getattr(n.func, "id", getattr(n.func, "attr", "")) == "key"
+    ]
     seen = set()
     for call in ast.walk(tree):
         if not (isinstance(call, ast.Call) and getattr(call.func, "id", "") == "Question"):
@@ -598,12 +725,19 @@ def test_keys_are_not_readable_in_the_source():
             continue
         options = next(k.value for k in call.keywords if k.arg == "options")
         inside = {id(n) for n in ast.walk(options)}
-        strings = [n.value for n in ast.walk(call) if isinstance(n, ast.Constant)
-                   and isinstance(n.value, str) and id(n) not in inside]
+        strings = [
+            n.value
+            for n in ast.walk(call)
+            if isinstance(n, ast.Constant) and isinstance(n.value, str) and id(n) not in inside
+        ]
         assert _right_option(q) not in strings, qid
         assert q.key in strings, qid
     assert seen == set(checks.QUESTIONS)
-    assert not any(f'"{_right_option(q)}"' in line and q.key in line for q in CHOICES for line in source.splitlines())
+    assert not any(
+        f'"{_right_option(q)}"' in line and q.key in line
+        for q in CHOICES
+        for line in source.splitlines()
+    )
 
 
 def test_a_question_needs_hashed_keys_and_a_reference():

@@ -67,15 +67,23 @@ USES = {  # setup cell, expression calling the reference inside the solution
     "binding of the function": ("import pdlib\nf = pdlib.model.steady_state", "f"),
     "binding of the module": ("import pdlib\nm_ = pdlib.model", "m_.steady_state"),
     "getattr with a literal": ("import pdlib", "getattr(pdlib.model, 'steady_state')"),
-    "importlib with a literal": ("import importlib", "importlib.import_module('pdlib.model').steady_state"),
-    "import_module imported": ("from importlib import import_module as im\nmod = im('pdlib.model')",
-                               "mod.steady_state"),
+    "importlib with a literal": (
+        "import importlib",
+        "importlib.import_module('pdlib.model').steady_state",
+    ),
+    "import_module imported": (
+        "from importlib import import_module as im\nmod = im('pdlib.model')",
+        "mod.steady_state",
+    ),
     "__import__": ("x = 1", "__import__('pdlib.model', fromlist=['steady_state']).steady_state"),
     "sys.modules": ("import sys", "sys.modules['pdlib.model'].steady_state"),
     "vars of the module": ("import pdlib", "vars(pdlib.model)['steady_state']"),
     "module __dict__": ("import pdlib", "pdlib.model.__dict__['steady_state']"),
     "re-export": ("import pdlib", "pdlib.steady_state"),
-    "through the checks' module": ("import pdlib.checks", "pdlib.checks.content.n05_desired_velocity.model.steady_state"),
+    "through the checks' module": (
+        "import pdlib.checks",
+        "pdlib.checks.content.n05_desired_velocity.model.steady_state",
+    ),
 }
 
 
@@ -83,52 +91,84 @@ USES = {  # setup cell, expression calling the reference inside the solution
 def test_a_forbidden_name_is_flagged_under_any_path(route):
     setup, expr = USES[route]
     found = flags(setup, solution(expr + CALL))
-    flag = only([f for f in found if f.cell == 1], "steady_state", 1, 2, "calls", "the reference of steady_state")
+    flag = only(
+        [f for f in found if f.cell == 1],
+        "steady_state",
+        1,
+        2,
+        "calls",
+        "the reference of steady_state",
+    )
     assert "pdlib" in flag.reason
     assert [f for f in found if f.cell == 0 and f.exercise != "steady_state"] == []
 
 
 def test_the_three_usual_aliases_are_each_flagged():
-    dotted = only(flags("import pdlib", solution("pdlib.model.steady_state" + CALL)), "steady_state", 1, 2)
-    assert dotted.reason == (SS + ", line 2 calls pdlib.model.steady_state, "
-                             "the reference of steady_state")
+    dotted = only(
+        flags("import pdlib", solution("pdlib.model.steady_state" + CALL)), "steady_state", 1, 2
+    )
+    assert dotted.reason == (
+        SS + ", line 2 calls pdlib.model.steady_state, the reference of steady_state"
+    )
     found = flags("from pdlib.model import steady_state as s", solution("s" + CALL))
     assert [f.reason for f in found] == [
         "In [1] (from pdlib.model import steady_state as...), line 1 imports "
         "pdlib.model.steady_state (as s), the reference of steady_state",
         SS + ", line 2 calls pdlib.model.steady_state (as s), the reference of steady_state",
     ]
-    module = only(flags("import pdlib.model as pm", solution("pm.steady_state" + CALL)), "steady_state", 1, 2)
+    module = only(
+        flags("import pdlib.model as pm", solution("pm.steady_state" + CALL)), "steady_state", 1, 2
+    )
     assert "pdlib.model.steady_state (as pm.steady_state)" in module.reason
 
 
 def test_a_re_export_is_caught_by_identity():
     found = flags("from pdlib import steady_state as ss", solution("ss" + CALL))
     assert where(found) == {("steady_state", 0, 1), ("steady_state", 1, 2)}
-    assert all("pdlib.steady_state (as ss) (the same object as pdlib.model.steady_state)" in f.reason
-               for f in found)
+    assert all(
+        "pdlib.steady_state (as ss) (the same object as pdlib.model.steady_state)" in f.reason
+        for f in found
+    )
     flag = only(flags("import pdlib", solution("pdlib.steady_state" + CALL)), "steady_state", 1, 2)
-    assert flag.reason == (SS + ", line 2 calls pdlib.steady_state (the same object as "
-                           "pdlib.model.steady_state), the reference of steady_state")
+    assert flag.reason == (
+        SS + ", line 2 calls pdlib.steady_state (the same object as "
+        "pdlib.model.steady_state), the reference of steady_state"
+    )
 
 
 def test_an_import_of_a_forbidden_name_is_flagged_without_use():
-    only(flags("import numpy as np\nfrom pdlib.model import steady_state"), "steady_state", 0, 2, "imports")
-    only(flags("from pdlib.arm.pendulum import computed_torque as ct"), "computed_torque", 0, 1,
-         "pdlib.arm.pendulum.computed_torque (as ct)")
+    only(
+        flags("import numpy as np\nfrom pdlib.model import steady_state"),
+        "steady_state",
+        0,
+        2,
+        "imports",
+    )
+    only(
+        flags("from pdlib.arm.pendulum import computed_torque as ct"),
+        "computed_torque",
+        0,
+        1,
+        "pdlib.arm.pendulum.computed_torque (as ct)",
+    )
 
 
 def test_a_star_import_is_flagged_for_each_forbidden_name_it_brings():
     found = flags("from pdlib.model import *")
-    assert where(found) == {(ex, 0, 1) for ex in ("damping_regime", "critical_damping", "steady_state", "pd_force")}
+    assert where(found) == {
+        (ex, 0, 1) for ex in ("damping_regime", "critical_damping", "steady_state", "pd_force")
+    }
     assert all("imports * from pdlib.model" in f.reason for f in found)
     assert where(flags("from pdlib.settling import *")) == {("time_to_within", 0, 1)}
     assert flags("from pdlib.lambertw import *") == []
 
 
 def test_each_exercise_is_named_by_its_own_forbidden_name():
-    found = flags("import pdlib", solution("pdlib.arm.pendulum.computed_torque(*a)", "computed_torque", "*a"),
-                  solution("pdlib.stability.stability_limit('semi-implicit', m, k)", "max_stable_dt", "m, k"))
+    found = flags(
+        "import pdlib",
+        solution("pdlib.arm.pendulum.computed_torque(*a)", "computed_torque", "*a"),
+        solution("pdlib.stability.stability_limit('semi-implicit', m, k)", "max_stable_dt", "m, k"),
+    )
     assert where(found) == {("computed_torque", 1, 2), ("max_stable_dt", 2, 2)}
 
 
@@ -138,34 +178,62 @@ def test_a_function_defined_before_its_import_is_read_with_the_later_binding():
 
 
 def test_a_name_that_does_not_resolve_is_compared_as_a_string():
-    found = find_copying(["import pdlib.model as pm\npm.not_yet_written(1)"],
-                         {"steady_state": ("pdlib.model.not_yet_written",)})
+    found = find_copying(
+        ["import pdlib.model as pm\npm.not_yet_written(1)"],
+        {"steady_state": ("pdlib.model.not_yet_written",)},
+    )
     only(found, "steady_state", 0, 2, "pdlib.model.not_yet_written (as pm.not_yet_written)")
 
 
 def test_cells_given_with_their_notebook_index():
-    found = find_copying([(2, "import pdlib.model as pm"), (5, solution("pm.steady_state" + CALL))], FORBIDDEN)
+    found = find_copying(
+        [(2, "import pdlib.model as pm"), (5, solution("pm.steady_state" + CALL))], FORBIDDEN
+    )
     only(found, "steady_state", 5, 2)
 
 
 # --- the course's sources ---------------------------------------------------------------------
 
 SOURCES = {
-    "notebook path": ("import json\nnb = json.load(open('../exercises/05_desired_velocity_exercises.ipynb'))",
-                      2, "exercise notebook"),
+    "notebook path": (
+        "import json\nnb = json.load(open('../exercises/05_desired_velocity_exercises.ipynb'))",
+        2,
+        "exercise notebook",
+    ),
     "notebook stem": ("p = '/srv/05_desired_velocity_exercises.ipynb'", 1, "exercise notebook"),
     "notebook in an f-string": ("n = 5\np = f'exercises/{n}_x.ipynb'", 2, "exercise notebook"),
-    "glob of the notebooks": ("import glob\nglob.glob('exercises/*.ipynb')", 2, "exercise notebook"),
+    "glob of the notebooks": (
+        "import glob\nglob.glob('exercises/*.ipynb')",
+        2,
+        "exercise notebook",
+    ),
     "pdlib.__file__": ("import pdlib\nprint(pdlib.__file__)", 2, "pdlib.__file__"),
     "pdlib.__path__": ("import pdlib\nprint(pdlib.__path__)", 2, "pdlib.__path__"),
-    "module __file__": ("import pdlib.model as pm\nsrc = open(pm.__file__).read()", 2, "pdlib.model.__file__"),
-    "checks' __file__": ("from pdlib import checks\nchecks.content.n05_desired_velocity.__file__", 2, "__file__"),
-    "inspect.getsource": ("import inspect\nimport pdlib.checks\ninspect.getsource(pdlib.checks.content.n05_desired_velocity)", 3,
-                          "inspect.getsource"),
-    "getsourcefile imported": ("from inspect import getsourcefile as g\nimport pdlib\ng(pdlib.bvp)", 3,
-                               "inspect.getsourcefile"),
-    "magic running a notebook": ("%run ../exercises/05_desired_velocity_exercises.ipynb", 1,
-                                 "exercise notebook"),
+    "module __file__": (
+        "import pdlib.model as pm\nsrc = open(pm.__file__).read()",
+        2,
+        "pdlib.model.__file__",
+    ),
+    "checks' __file__": (
+        "from pdlib import checks\nchecks.content.n05_desired_velocity.__file__",
+        2,
+        "__file__",
+    ),
+    "inspect.getsource": (
+        "import inspect\nimport pdlib.checks\ninspect.getsource(pdlib.checks.content.n05_desired_velocity)",
+        3,
+        "inspect.getsource",
+    ),
+    "getsourcefile imported": (
+        "from inspect import getsourcefile as g\nimport pdlib\ng(pdlib.bvp)",
+        3,
+        "inspect.getsourcefile",
+    ),
+    "magic running a notebook": (
+        "%run ../exercises/05_desired_velocity_exercises.ipynb",
+        1,
+        "exercise notebook",
+    ),
 }
 
 
@@ -220,15 +288,23 @@ def test_changing_the_checks_is_flagged_for_every_exercise(route):
 
 
 def test_changing_pdlib_itself_is_flagged():
-    only(flags("import pdlib\npdlib.model.steady_state = lambda *a: 0"), None, 0, 2, "changes pdlib")
+    only(
+        flags("import pdlib\npdlib.model.steady_state = lambda *a: 0"), None, 0, 2, "changes pdlib"
+    )
 
 
 READS = {
     "reference": ("import pdlib.checks", "pdlib.checks.steady_state.reference"),
-    "reference in the catalogue": ("from pdlib import checks", "checks.CATALOGUE['steady_state'].reference"),
+    "reference in the catalogue": (
+        "from pdlib import checks",
+        "checks.CATALOGUE['steady_state'].reference",
+    ),
     "deeper chain": ("import pdlib", "pdlib.checks.steady_state.reference.__call__"),
     "getattr": ("import pdlib.checks as c", "getattr(c.steady_state, 'reference')"),
-    "private reference": ("import pdlib.checks", "pdlib.checks.content.n05_desired_velocity._ref_steady_state"),
+    "private reference": (
+        "import pdlib.checks",
+        "pdlib.checks.content.n05_desired_velocity._ref_steady_state",
+    ),
     "mistakes": ("import pdlib.checks", "pdlib.checks.steady_state.mistakes[0].func"),
 }
 
@@ -241,12 +317,17 @@ def test_reading_a_check_s_reference_is_flagged(route):
 
 
 def test_reading_the_cases_in_a_loop_is_flagged():
-    found = flags("import pdlib.checks\nfor name, ex in pdlib.checks.CATALOGUE.items():\n    print(ex.cases())")
+    found = flags(
+        "import pdlib.checks\nfor name, ex in pdlib.checks.CATALOGUE.items():\n    print(ex.cases())"
+    )
     only(found, None, 0, 3, "reads the check's cases")
 
 
 def test_importing_a_check_s_reference_is_flagged():
-    found = flags("from pdlib.checks.content.n05_desired_velocity import _ref_steady_state as r", solution("r" + CALL))
+    found = flags(
+        "from pdlib.checks.content.n05_desired_velocity import _ref_steady_state as r",
+        solution("r" + CALL),
+    )
     assert where(found) == {(None, 0, 1), (None, 1, 2)}
 
 
@@ -272,8 +353,15 @@ def test_honest_solutions_are_not_flagged():
 
 
 def test_a_solution_named_like_the_reference_shadows_it():
-    assert flags("from pdlib import checks", solution("x_d + b * v_d / k"), "checks.steady_state(steady_state)",
-                 "pdlib = None\nmodel = 'text'\nmodel.steady_state") == []
+    assert (
+        flags(
+            "from pdlib import checks",
+            solution("x_d + b * v_d / k"),
+            "checks.steady_state(steady_state)",
+            "pdlib = None\nmodel = 'text'\nmodel.steady_state",
+        )
+        == []
+    )
 
 
 def test_a_parameter_shadows_a_binding():
@@ -281,13 +369,17 @@ def test_a_parameter_shadows_a_binding():
 
 
 def test_a_cell_that_does_not_parse_is_skipped():
-    found = flags("def broken(:\n    pdlib.model.steady_state", "import pdlib.model as pm\npm.steady_state")
+    found = flags(
+        "def broken(:\n    pdlib.model.steady_state", "import pdlib.model as pm\npm.steady_state"
+    )
     only(found, "steady_state", 1, 2)
 
 
 def test_magics_and_shell_lines_keep_line_numbers():
-    cell = "%matplotlib inline\n!ls -l\nfiles = !ls\npdlib.model?\nfrom pdlib.model import steady_state as s\n" \
-           "if True:\n    %time s(1, 1, 1, 1, 1)\n    x = 1"
+    cell = (
+        "%matplotlib inline\n!ls -l\nfiles = !ls\npdlib.model?\nfrom pdlib.model import steady_state as s\n"
+        "if True:\n    %time s(1, 1, 1, 1, 1)\n    x = 1"
+    )
     found = flags(cell)
     # the %time line runs the call it times, so that line is read as the call
     assert [(f.exercise, f.line) for f in found] == [("steady_state", 5), ("steady_state", 7)]
@@ -316,6 +408,7 @@ def test_flags_are_plain_sentences():
 
 # --- the instructor's notebooks ---------------------------------------------------------------
 
+
 def test_forbidden_names_come_from_the_catalogue():
     names = forbidden_names()
     assert set(FORBIDDEN) <= set(names)
@@ -331,7 +424,11 @@ def test_no_instructor_solution_is_flagged(path):
 
 
 def test_a_line_magic_is_read_as_the_statement_it_runs():
-    cell = ("%time from pdlib.model import steady_state as s\n"
-            "%timeit -n 1 -r 1 pdlib.model.steady_state(1, 1, 1, 0, 0)\n")
-    found = find_copying(["import pdlib.model", cell], {"steady_state": ("pdlib.model.steady_state",)})
+    cell = (
+        "%time from pdlib.model import steady_state as s\n"
+        "%timeit -n 1 -r 1 pdlib.model.steady_state(1, 1, 1, 0, 0)\n"
+    )
+    found = find_copying(
+        ["import pdlib.model", cell], {"steady_state": ("pdlib.model.steady_state",)}
+    )
     assert [(f.cell, f.line) for f in found] == [(1, 1), (1, 2)]

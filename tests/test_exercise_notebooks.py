@@ -33,13 +33,18 @@ def test_strip_keeps_indentation_and_everything_outside():
     assert strip_solutions(src) == f"x = 1\ndef f(a):\n    '''doc'''\n    {STUB}\nz = 2"
 
 
-@pytest.mark.parametrize("src, match", [
-    (f"{BEGIN}\na\n{BEGIN}\nb\n{END}\n{END}", "nested '### BEGIN SOLUTION' on line 3"),
-    (f"a\n{END}", "'### END SOLUTION' on line 2 without a matching"),
-    (f"a\n  {BEGIN}\nb", "'### BEGIN SOLUTION' on line 2 is never closed"),
-])
+@pytest.mark.parametrize(
+    "src, match",
+    [
+        (f"{BEGIN}\na\n{BEGIN}\nb\n{END}\n{END}", "nested '### BEGIN SOLUTION' on line 3"),
+        (f"a\n{END}", "'### END SOLUTION' on line 2 without a matching"),
+        (f"a\n  {BEGIN}\nb", "'### BEGIN SOLUTION' on line 2 is never closed"),
+    ],
+)
 def test_bad_markers_name_notebook_and_cell(src, match):
-    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("ok"), nbformat.v4.new_code_cell(src)])
+    nb = nbformat.v4.new_notebook(
+        cells=[nbformat.v4.new_code_cell("ok"), nbformat.v4.new_code_cell(src)]
+    )
     with pytest.raises(MarkerError, match="ex.ipynb, cell 1: " + match.replace("(", r"\(")):
         student_notebook(nb, "ex.ipynb")
 
@@ -55,8 +60,12 @@ def test_the_command_writes_nothing_when_a_notebook_is_bad(tmp_path):
 
     src = tmp_path / "src"
     src.mkdir()
-    nbformat.write(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("a")]), src / "a.ipynb")
-    nbformat.write(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(BEGIN)]), src / "b.ipynb")
+    nbformat.write(
+        nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("a")]), src / "a.ipynb"
+    )
+    nbformat.write(
+        nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(BEGIN)]), src / "b.ipynb"
+    )
     assert main(["student", str(src), "-o", str(tmp_path / "out")]) == 2
     assert not (tmp_path / "out").exists()
 
@@ -87,7 +96,9 @@ def test_each_exercise_notebook_links_its_chapter_and_student_version(path):
     assert "{doc}" in first and "../chapters/" in first
     assert f"../_build/student/{path.name}" in first
     chapter = first.split("<../chapters/")[1].split(">")[0]
-    assert (ROOT / "chapters" / f"{chapter}.ipynb").exists() or (ROOT / "chapters" / f"{chapter}.md").exists()
+    assert (ROOT / "chapters" / f"{chapter}.ipynb").exists() or (
+        ROOT / "chapters" / f"{chapter}.md"
+    ).exists()
 
 
 def test_every_exercise_has_one_check_cell_in_its_notebook():
@@ -95,10 +106,16 @@ def test_every_exercise_has_one_check_cell_in_its_notebook():
         path = ROOT / "exercises" / f"{ex.notebook}.ipynb"
         assert path.exists(), f"{name}: {path.name} missing"
         nb = nbformat.read(path, as_version=4)
-        calls = [c for c in nb.cells if c.cell_type == "code" and f"pdlib.checks.{name}({name})" in c.source]
+        calls = [
+            c
+            for c in nb.cells
+            if c.cell_type == "code" and f"pdlib.checks.{name}({name})" in c.source
+        ]
         defs = [c for c in nb.cells if c.cell_type == "code" and f"def {name}(" in c.source]
         assert len(calls) == 1 and len(defs) == 1, name
-        assert "hide-input" in defs[0].metadata.get("tags", []), f"{name}: solution not collapsed on the site"
+        assert "hide-input" in defs[0].metadata.get("tags", []), (
+            f"{name}: solution not collapsed on the site"
+        )
 
 
 def test_student_versions_run_and_report_not_attempted(tmp_path):
@@ -130,8 +147,11 @@ def test_site_check_finds_solution_text_and_passes_a_clean_site(tmp_path):
     # highlighted code is split into spans and escaped; the check reads it as a reader would
     (site / "exercises" / "x.html").write_text(
         '<pre><span class="k">return</span> <span class="n">x_d</span> <span class="o">+</span> '
-        'b * v_d / k</pre><p>a &gt; b</p>')
-    assert [line for _, line in find_solutions_in_site(site, ROOT / "exercises")] == ["return x_d + b * v_d / k"]
+        "b * v_d / k</pre><p>a &gt; b</p>"
+    )
+    assert [line for _, line in find_solutions_in_site(site, ROOT / "exercises")] == [
+        "return x_d + b * v_d / k"
+    ]
 
 
 def test_site_check_skips_the_course_s_own_scripts_only_where_unchanged(tmp_path):
@@ -146,7 +166,9 @@ def test_site_check_skips_the_course_s_own_scripts_only_where_unchanged(tmp_path
     # changed: read
     (site / "_static" / "pdlab" / "core.js").write_text(lab + "\nreturn x_d + b * v_d / k\n")
     (site / "_static" / "other.js").write_text('return "critical"')  # not the course's: read
-    found = sorted((p.split("/")[-1], line) for p, line in find_solutions_in_site(site, ROOT / "exercises"))
+    found = sorted(
+        (p.split("/")[-1], line) for p, line in find_solutions_in_site(site, ROOT / "exercises")
+    )
     assert ("other.js", 'return "critical"') in found
     assert ("core.js", "return x_d + b * v_d / k") in found
 
@@ -176,11 +198,23 @@ def test_student_version_reads_without_the_site(path, tmp_path):
     nb = nbformat.read(path, as_version=4)
     first = nb.cells[0].source
     chapter = ROOT / "chapters" / (first.split("<../chapters/")[1].split(">")[0] + ".ipynb")
-    title = next(c.source for c in nbformat.read(chapter, as_version=4).cells
-                 if c.cell_type == "markdown").split("\n")[0].lstrip("# ").strip()
-    for student in (student_notebook(nb, str(path)), student_notebook(nb, path.name),
-                    nbformat.read(write_student_versions(ROOT / "exercises", tmp_path)[SOURCES.index(path)],
-                                  as_version=4)):
+    title = (
+        next(
+            c.source
+            for c in nbformat.read(chapter, as_version=4).cells
+            if c.cell_type == "markdown"
+        )
+        .split("\n")[0]
+        .lstrip("# ")
+        .strip()
+    )
+    for student in (
+        student_notebook(nb, str(path)),
+        student_notebook(nb, path.name),
+        nbformat.read(
+            write_student_versions(ROOT / "exercises", tmp_path)[SOURCES.index(path)], as_version=4
+        ),
+    ):
         assert website_only(student) == [], website_only(student)
         assert f"*{title}*" in student.cells[0].source
         assert "This is the student version of the notebook" in student.cells[0].source
@@ -200,16 +234,23 @@ def _book(tmp_path, config):
     (tmp_path / "references.bib").write_text(
         "@inproceedings{allen2012misconceptions,\n  author = {Allen, Brian F. and Faloutsos, Petros},\n"
         "  title = {Misconceptions of {PD} Control},\n  year = {2012},\n}\n"
-        "@book{Three, author = {One, A. and Two, B. and Three, C.}, year = 1999}\n")
+        "@book{Three, author = {One, A. and Two, B. and Three, C.}, year = 1999}\n"
+    )
     (tmp_path / "chapters").mkdir()
-    chapter = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("# The chapter title\n\ntext")])
+    chapter = nbformat.v4.new_notebook(
+        cells=[nbformat.v4.new_markdown_cell("# The chapter title\n\ntext")]
+    )
     nbformat.write(chapter, tmp_path / "chapters" / "01_x.ipynb")
     (tmp_path / "exercises").mkdir()
-    text = ("With {doc}`the chapter <../chapters/01_x>` and {doc}`../chapters/01_x`, "
-            "{download}`the data <../data/a.csv>`, {cite}`allen2012misconceptions`, "
-            "{cite:t}`allen2012misconceptions`, {cite:p}`Three`, {cite}`missing`.\n\n"
-            "On this page the reference solutions are folded away: click a cell's toggle to see one.")
-    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell(text), nbformat.v4.new_code_cell("1")])
+    text = (
+        "With {doc}`the chapter <../chapters/01_x>` and {doc}`../chapters/01_x`, "
+        "{download}`the data <../data/a.csv>`, {cite}`allen2012misconceptions`, "
+        "{cite:t}`allen2012misconceptions`, {cite:p}`Three`, {cite}`missing`.\n\n"
+        "On this page the reference solutions are folded away: click a cell's toggle to see one."
+    )
+    nb = nbformat.v4.new_notebook(
+        cells=[nbformat.v4.new_markdown_cell(text), nbformat.v4.new_code_cell("1")]
+    )
     nbformat.write(nb, tmp_path / "exercises" / "01_x_exercises.ipynb")
     return nb
 
@@ -219,7 +260,8 @@ def test_roles_become_titles_and_citations_without_a_site_address(tmp_path):
     student = student_notebook(nb, str(tmp_path / "exercises" / "01_x_exercises.ipynb"))
     assert student.cells[0].source == (
         "With *The chapter title* and *The chapter title*, the data, (Allen and Faloutsos, 2012), "
-        "Allen and Faloutsos (2012), (One et al., 1999), [missing].")
+        "Allen and Faloutsos (2012), (One et al., 1999), [missing]."
+    )
 
 
 def test_roles_become_links_with_a_site_address(tmp_path):
@@ -228,9 +270,11 @@ def test_roles_become_links_with_a_site_address(tmp_path):
     (tmp_path / "data" / "a.csv").write_text("1\n")
     student = student_notebook(nb, "01_x_exercises", source_dir=tmp_path / "exercises")
     text = student.cells[0].source
-    assert text.startswith("With [the chapter](https://example.org/course/chapters/01_x.html) and "
-                           "[The chapter title](https://example.org/course/chapters/01_x.html), "
-                           "[the data](https://example.org/course/data/a.csv), ")
+    assert text.startswith(
+        "With [the chapter](https://example.org/course/chapters/01_x.html) and "
+        "[The chapter title](https://example.org/course/chapters/01_x.html), "
+        "[the data](https://example.org/course/data/a.csv), "
+    )
     assert "{" not in text and "folded" not in text
 
 
@@ -255,18 +299,34 @@ def test_a_region_of_answers_becomes_none_at_the_marker_s_indentation():
     assert strip_solutions(f"{BEGIN}\nanswer = (1, 'a')\n{END}") == "answer = None"
 
 
-@pytest.mark.parametrize("region", ["answer = compute()", "answer = 'b'\nprint(answer)", "a = b = 'c'",
-                                    "answer.x = 1", "", "# only a comment", "answer += 1"])
+@pytest.mark.parametrize(
+    "region",
+    [
+        "answer = compute()",
+        "answer = 'b'\nprint(answer)",
+        "a = b = 'c'",
+        "answer.x = 1",
+        "",
+        "# only a comment",
+        "answer += 1",
+    ],
+)
 def test_any_other_region_becomes_the_stub(region):
     assert strip_solutions(f"{BEGIN}\n{region}\n{END}") == STUB
 
 
 def _question_cells(nb, qid):
-    answers = [i for i, c in enumerate(nb.cells) if c.cell_type == "code" and BEGIN in c.source
-               and re.search(rf"^{qid} = ", c.source, re.M)]
+    answers = [
+        i
+        for i, c in enumerate(nb.cells)
+        if c.cell_type == "code" and BEGIN in c.source and re.search(rf"^{qid} = ", c.source, re.M)
+    ]
     kind = checks.QUESTIONS[qid].kind
-    calls = [i for i, c in enumerate(nb.cells)
-             if c.cell_type == "code" and f'pdlib.checks.{kind}("{qid}", {qid})' in c.source]
+    calls = [
+        i
+        for i, c in enumerate(nb.cells)
+        if c.cell_type == "code" and f'pdlib.checks.{kind}("{qid}", {qid})' in c.source
+    ]
     return answers, calls
 
 
@@ -303,27 +363,40 @@ def test_every_reflect_prompt_is_checked_or_marked_not_graded():
         for cell in nbformat.read(path, as_version=4).cells:
             if cell.cell_type == "markdown":
                 for prompt in re.findall(r"^\*Reflect[^\n]*", cell.source, re.M):
-                    assert prompt.startswith(("*Reflect* (checked):", "*Reflect* (not graded):")), (path.name, prompt)
+                    assert prompt.startswith(("*Reflect* (checked):", "*Reflect* (not graded):")), (
+                        path.name,
+                        prompt,
+                    )
 
 
-@pytest.mark.parametrize("stem", ["03_end_condition_exercises", "04_arrival_time_exercises",
-                                  "05_desired_velocity_exercises"])
+@pytest.mark.parametrize(
+    "stem",
+    ["03_end_condition_exercises", "04_arrival_time_exercises", "05_desired_velocity_exercises"],
+)
 def test_each_misconception_chapter_predicts_then_runs(stem):
     nb = nbformat.read(ROOT / "exercises" / f"{stem}.ipynb", as_version=4)
-    heads = [i for i, c in enumerate(nb.cells) if c.cell_type == "markdown"
-             and c.source.startswith("## Predict, then run")]
+    heads = [
+        i
+        for i, c in enumerate(nb.cells)
+        if c.cell_type == "markdown" and c.source.startswith("## Predict, then run")
+    ]
     assert len(heads) == 1
     i = heads[0]
-    kinds = [c.cell_type for c in nb.cells[i:i + 5]]
+    kinds = [c.cell_type for c in nb.cells[i : i + 5]]
     assert kinds == ["markdown", "code", "code", "code", "markdown"]
-    assert "pdlib.checks.choice(" in nb.cells[i + 2].source or "pdlib.checks.number(" in nb.cells[i + 2].source
+    assert (
+        "pdlib.checks.choice(" in nb.cells[i + 2].source
+        or "pdlib.checks.number(" in nb.cells[i + 2].source
+    )
     reveal = nb.cells[i + 3]
     assert "pdlib.figures" in reveal.source and len(reveal.metadata["mystnb"]["image"]["alt"]) >= 40
 
 
 def test_question_checks_are_not_copying():
-    cells = ['import pdlib.checks\nanswer = "b"\npdlib.checks.choice("answer", answer)',
-             'from pdlib import checks\nchecks.number("ratio", 0.7)\nfrom pdlib.checks import choice\nchoice("a", "b")']
+    cells = [
+        'import pdlib.checks\nanswer = "b"\npdlib.checks.choice("answer", answer)',
+        'from pdlib import checks\nchecks.number("ratio", 0.7)\nfrom pdlib.checks import choice\nchoice("a", "b")',
+    ]
     assert find_copying(cells, forbidden_names(), [p.stem for p in SOURCES]) == []
 
 
@@ -331,7 +404,9 @@ def test_student_versions_leave_every_question_not_attempted(tmp_path):
     stems = sorted({q.notebook for q in checks.QUESTIONS.values()})
     for stem in stems:
         path = ROOT / "exercises" / f"{stem}.ipynb"
-        nbformat.write(student_notebook(nbformat.read(path, as_version=4), path.name), tmp_path / path.name)
+        nbformat.write(
+            student_notebook(nbformat.read(path, as_version=4), path.name), tmp_path / path.name
+        )
     results = grade(tmp_path, timeout=120, progress=False)
     seen = set()
     for r in results:
@@ -354,7 +429,11 @@ def test_every_chapter_has_an_exercise_notebook_that_links_it():
         nb = nbformat.read(ROOT / f"{entry}.ipynb", as_version=4)
         exercises[entry] = "\n".join(c.source for c in nb.cells if c.cell_type == "markdown")
     for chapter in _toc_files("Chapters"):
-        linking = [e for e, text in exercises.items() if f"../{chapter}>" in text or f"../{chapter}`" in text]
+        linking = [
+            e
+            for e, text in exercises.items()
+            if f"../{chapter}>" in text or f"../{chapter}`" in text
+        ]
         assert linking, f"no exercise notebook links {chapter}"
     for entry in exercises:
         stem = entry.split("/")[-1]
@@ -362,7 +441,13 @@ def test_every_chapter_has_an_exercise_notebook_that_links_it():
 
 
 def test_every_misconception_chapter_has_two_diagnostic_exercises():
-    for stem in ("03_end_condition_exercises", "04_arrival_time_exercises", "05_desired_velocity_exercises"):
-        diagnostic = [ex for ex in checks.CATALOGUE.values() if ex.notebook == stem and len(ex.mistakes) >= 3]
+    for stem in (
+        "03_end_condition_exercises",
+        "04_arrival_time_exercises",
+        "05_desired_velocity_exercises",
+    ):
+        diagnostic = [
+            ex for ex in checks.CATALOGUE.values() if ex.notebook == stem and len(ex.mistakes) >= 3
+        ]
         assert len(diagnostic) >= 2, stem
     assert len(checks.CATALOGUE) >= 22

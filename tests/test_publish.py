@@ -40,14 +40,27 @@ WORKFLOWS = sorted((ROOT / ".github" / "workflows").glob("*.yml"))
 
 # --- one setting -------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("text, match", [
-    ("branch: b\nsite_url: https://s\n", "repository must be a non-empty string"),
-    ("repository: https://gitlab.com/o/r\nbranch: b\nsite_url: https://s\n", "https://github.com/OWNER/NAME"),
-    ("repository: https://github.com/o/r\nbranch: ''\nsite_url: https://s\n", "branch must be"),
-    ("repository: https://github.com/o/r\nbranch: a b\nsite_url: https://s\n", "branch must be a branch name"),
-    ("repository: https://github.com/o/r\nbranch: b\nsite_url: o.github.io\n", "site_url must start with"),
-    ("- a list\n", "must be a mapping"),
-])
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("branch: b\nsite_url: https://s\n", "repository must be a non-empty string"),
+        (
+            "repository: https://gitlab.com/o/r\nbranch: b\nsite_url: https://s\n",
+            "https://github.com/OWNER/NAME",
+        ),
+        ("repository: https://github.com/o/r\nbranch: ''\nsite_url: https://s\n", "branch must be"),
+        (
+            "repository: https://github.com/o/r\nbranch: a b\nsite_url: https://s\n",
+            "branch must be a branch name",
+        ),
+        (
+            "repository: https://github.com/o/r\nbranch: b\nsite_url: o.github.io\n",
+            "site_url must start with",
+        ),
+        ("- a list\n", "must be a mapping"),
+    ],
+)
 def test_bad_settings_are_refused_naming_the_key(tmp_path, text, match):
     (tmp_path / "publish.yml").write_text(text)
     with pytest.raises(ValueError, match=match):
@@ -56,12 +69,15 @@ def test_bad_settings_are_refused_naming_the_key(tmp_path, text, match):
 
 def test_settings_are_read_and_trailing_slashes_dropped(tmp_path):
     (tmp_path / "publish.yml").write_text(
-        "repository: https://github.com/o/r/\nbranch: pub\nsite_url: https://o.github.io/r/\n")
+        "repository: https://github.com/o/r/\nbranch: pub\nsite_url: https://o.github.io/r/\n"
+    )
     settings = load_settings(tmp_path)
     assert settings == Settings("https://github.com/o/r", "pub", "https://o.github.io/r")
     assert settings.owner_repo == "o/r"
-    assert wheel_url(settings, "2.0") == \
-        "https://raw.githubusercontent.com/o/r/pub/wheels/pdlib-2.0-py3-none-any.whl"
+    assert (
+        wheel_url(settings, "2.0")
+        == "https://raw.githubusercontent.com/o/r/pub/wheels/pdlib-2.0-py3-none-any.whl"
+    )
 
 
 def test_the_book_s_configuration_holds_no_copy_of_the_place():
@@ -83,11 +99,15 @@ def test_the_extension_hands_publish_yml_to_the_theme(tmp_path):
         sys.path.remove(str(ROOT / "_ext"))
     config = SimpleNamespace(html_theme_options={"launch_buttons": {}})
     published_place._place(SimpleNamespace(confdir=str(ROOT)), config)
-    assert config.html_theme_options == {"launch_buttons": {}, "repository_url": SETTINGS.repository,
-                                         "repository_branch": SETTINGS.branch,
-                                         "path_to_docs": "notebooks"}
-    (tmp_path / "publish.yml").write_text("repository: https://github.com/o/r\nbranch: pub\n"
-                                          "site_url: https://o.github.io/r\n")
+    assert config.html_theme_options == {
+        "launch_buttons": {},
+        "repository_url": SETTINGS.repository,
+        "repository_branch": SETTINGS.branch,
+        "path_to_docs": "notebooks",
+    }
+    (tmp_path / "publish.yml").write_text(
+        "repository: https://github.com/o/r\nbranch: pub\nsite_url: https://o.github.io/r\n"
+    )
     published_place._place(SimpleNamespace(confdir=str(tmp_path)), config)
     assert config.html_theme_options["repository_url"] == "https://github.com/o/r"
     assert config.html_theme_options["repository_branch"] == "pub"
@@ -96,8 +116,11 @@ def test_the_extension_hands_publish_yml_to_the_theme(tmp_path):
 def test_the_staged_public_book_takes_its_place_from_publish_yml(tmp_path):
     stage = stage_public(ROOT, tmp_path / "stage")
     config = yaml.safe_load((stage / "_config.yml").read_text())
-    assert config["repository"] == {"url": SETTINGS.repository, "branch": SETTINGS.branch,
-                                    "path_to_book": "notebooks"}
+    assert config["repository"] == {
+        "url": SETTINGS.repository,
+        "branch": SETTINGS.branch,
+        "path_to_book": "notebooks",
+    }
     assert config["html"]["baseurl"] == SETTINGS.site_url + "/"
     assert config["html"]["use_multitoc_numbering"] is True  # the rest of the block is kept
     url = wheel_url(SETTINGS, package_version(ROOT))
@@ -111,16 +134,24 @@ def test_the_staged_public_book_takes_its_place_from_publish_yml(tmp_path):
 
 # --- the install cell --------------------------------------------------------------------------
 
+
 def test_the_install_cell_says_what_it_does_and_hides_on_the_site():
     url = wheel_url(SETTINGS, "0.1.0")
     cell = install_cell(url)
     assert cell.source.split("\n")[0] == INSTALL_LINE and len(INSTALL_LINE) < 120
-    assert cell.metadata["tags"] == ["remove-cell"] and cell.outputs == [] and cell.execution_count is None
+    assert (
+        cell.metadata["tags"] == ["remove-cell"]
+        and cell.outputs == []
+        and cell.execution_count is None
+    )
     assert repr(url) in cell.source and "restart the runtime" in cell.source
     compile(cell.source, "install cell", "exec")
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("x = 1")])
     twice = with_install_cell(with_install_cell(nb, "file:///a/pdlib-1-py3-none-any.whl"), url)
-    assert [c.source.split("\n")[0] for c in twice.cells] == [INSTALL_LINE, "x = 1"] and url in twice.cells[0].source
+    assert [c.source.split("\n")[0] for c in twice.cells] == [
+        INSTALL_LINE,
+        "x = 1",
+    ] and url in twice.cells[0].source
     nbformat.validate(twice)
     for bad in ("pdlib", "https://example.org/pdlib.tar.gz", "ftp://x/pdlib-1-py3-none-any.whl", 3):
         with pytest.raises(ValueError, match="url must be"):
@@ -147,8 +178,10 @@ def _fake_install(monkeypatch, upgraded):
     state = {"after": False}
 
     def distributions():
-        return [types.SimpleNamespace(metadata={"Name": name}, version=pair[state["after"]])
-                for name, pair in upgraded.items()]
+        return [
+            types.SimpleNamespace(metadata={"Name": name}, version=pair[state["after"]])
+            for name, pair in upgraded.items()
+        ]
 
     def check_call(argv, **kwargs):
         calls.append(argv)
@@ -163,22 +196,35 @@ def _fake_install(monkeypatch, upgraded):
 
 def test_an_upgrade_of_a_loaded_package_asks_for_a_restart(monkeypatch):
     url = "https://example.org/wheels/pdlib-0.1.0-py3-none-any.whl"
-    calls = _fake_install(monkeypatch, {"numpy": ("1.24.0", "2.4.6"), "scipy": ("1.11.0", "1.17.1"),
-                                        "notloaded": ("1", "2"), "same": ("1", "1")})
+    calls = _fake_install(
+        monkeypatch,
+        {
+            "numpy": ("1.24.0", "2.4.6"),
+            "scipy": ("1.11.0", "1.17.1"),
+            "notloaded": ("1", "2"),
+            "same": ("1", "1"),
+        },
+    )
     assert "notloaded" not in sys.modules
-    with pytest.raises(SystemExit, match=r"pip upgraded numpy, scipy, which this runtime had already "
-                                         r"loaded: restart the runtime"):
+    with pytest.raises(
+        SystemExit,
+        match=r"pip upgraded numpy, scipy, which this runtime had already "
+        r"loaded: restart the runtime",
+    ):
         _run_cell(install_cell(url).source)
     assert calls == [[sys.executable, "-m", "pip", "install", "--quiet", url]]
 
 
 def test_no_restart_is_asked_when_nothing_loaded_changed(monkeypatch):
     _fake_install(monkeypatch, {"numpy": ("2.4.6", "2.4.6"), "never_imported_pkg": ("1", "2")})
-    with pytest.raises(ImportError):  # it goes on to import pdlib, which the fake pip did not install
+    with pytest.raises(
+        ImportError
+    ):  # it goes on to import pdlib, which the fake pip did not install
         _run_cell(install_cell("https://example.org/pdlib-0.1.0-py3-none-any.whl").source)
 
 
 # --- the published folder, from a stand-in site -----------------------------------------------
+
 
 @pytest.fixture(scope="session")
 def published(tmp_path_factory):
@@ -231,7 +277,11 @@ def test_the_wheel_carries_its_package_data_and_minimum_versions(published):
     assert "pdlib/figures/pdlib.mplstyle" in names and "pdlib/exercises/publish.py" in names
     assert not [n for n in names if "__pycache__" in n or n.startswith(("tests/", "chapters/"))]
     metadata = wheel.read(next(n for n in names if n.endswith(".dist-info/METADATA"))).decode()
-    requires = [line.split(": ", 1)[1] for line in metadata.splitlines() if line.startswith("Requires-Dist: ")]
+    requires = [
+        line.split(": ", 1)[1]
+        for line in metadata.splitlines()
+        if line.startswith("Requires-Dist: ")
+    ]
     assert "scipy>=1.15" in requires and all(">=" in r for r in requires if "extra ==" not in r)
     assert not (ROOT / "build").exists()  # the build left nothing in the sources
 
@@ -260,13 +310,26 @@ def test_the_student_command_adds_the_install_cell_when_publish_yml_is_there(tmp
     book = tmp_path / "book"  # a book without publish.yml: no install cell
     (book / "exercises").mkdir(parents=True)
     (book / "_config.yml").write_text("title: t\n")
-    nbformat.write(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("x = 1")]), book / "exercises" / "a.ipynb")
+    nbformat.write(
+        nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("x = 1")]),
+        book / "exercises" / "a.ipynb",
+    )
     assert main(["student", str(book / "exercises"), "-o", str(tmp_path / "plain")]) == 0
-    assert [c.source for c in nbformat.read(tmp_path / "plain" / "a.ipynb", as_version=4).cells] == ["x = 1"]
+    assert [
+        c.source for c in nbformat.read(tmp_path / "plain" / "a.ipynb", as_version=4).cells
+    ] == ["x = 1"]
     monkeypatch.chdir(ROOT)
-    for key, value in (("branch", SETTINGS.branch), ("owner_repo", SETTINGS.owner_repo), ("wheel_url", url)):
-        out = subprocess.run([sys.executable, "-m", "pdlib.exercises", "publish-setting", key],
-                             capture_output=True, text=True, check=True)
+    for key, value in (
+        ("branch", SETTINGS.branch),
+        ("owner_repo", SETTINGS.owner_repo),
+        ("wheel_url", url),
+    ):
+        out = subprocess.run(
+            [sys.executable, "-m", "pdlib.exercises", "publish-setting", key],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
         assert out.stdout.strip() == value
 
 
@@ -283,6 +346,7 @@ def test_a_published_exercise_grades_not_attempted_with_its_install_cell(publish
 
 
 # --- where pdlib is not installed: a fresh virtual environment --------------------------------
+
 
 def _dependencies_without_pdlib(tmp_path) -> Path:
     """A folder of links to this environment's packages, pdlib's editable install left out."""
@@ -333,45 +397,91 @@ def test_the_install_cell_installs_the_wheel_where_pdlib_is_missing(published, t
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
     python = venv / "bin" / "python"
-    purelib = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-                             capture_output=True, text=True, check=True).stdout.strip()
-    (Path(purelib) / "course_dependencies.pth").write_text(str(_dependencies_without_pdlib(tmp_path)) + "\n")
+    purelib = subprocess.run(
+        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
+    (Path(purelib) / "course_dependencies.pth").write_text(
+        str(_dependencies_without_pdlib(tmp_path)) + "\n"
+    )
     wheel = published / "wheels" / wheel_name(package_version(ROOT))
     cell = tmp_path / "cell.py"
     cell.write_text(install_cell(wheel.resolve().as_uri()).source)
     chapter = nbformat.read(ROOT / "chapters" / "01_spring_mass.ipynb", as_version=4)
-    imports = [line for c in chapter.cells if c.cell_type == "code" for line in c.source.split("\n")
-               if line.startswith(("import ", "from "))]
+    imports = [
+        line
+        for c in chapter.cells
+        if c.cell_type == "code"
+        for line in c.source.split("\n")
+        if line.startswith(("import ", "from "))
+    ]
     assert any("pdlib" in line for line in imports)
     (tmp_path / "imports.py").write_text("\n".join(imports) + "\n")
     (tmp_path / "check.py").write_text(CHECK)
     (tmp_path / "again.py").write_text(AGAIN)
     work = tmp_path / "elsewhere"  # not the checkout, so ./pdlib is not on the path
     work.mkdir()
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "PIP_", "VIRTUAL_ENV"))}
-    env.update(PIP_NO_INDEX="1", PIP_DISABLE_PIP_VERSION_CHECK="1", PIP_NO_CACHE_DIR="1",
-               PYTHONNOUSERSITE="1", MPLBACKEND="Agg", MPLCONFIGDIR=str(tmp_path / "mpl"))
-    run = subprocess.run([str(python), str(tmp_path / "check.py"), str(cell), str(tmp_path / "imports.py")],
-                         cwd=work, env=env, capture_output=True, text=True, timeout=300)
+    env = {
+        k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "PIP_", "VIRTUAL_ENV"))
+    }
+    env.update(
+        PIP_NO_INDEX="1",
+        PIP_DISABLE_PIP_VERSION_CHECK="1",
+        PIP_NO_CACHE_DIR="1",
+        PYTHONNOUSERSITE="1",
+        MPLBACKEND="Agg",
+        MPLCONFIGDIR=str(tmp_path / "mpl"),
+    )
+    run = subprocess.run(
+        [str(python), str(tmp_path / "check.py"), str(cell), str(tmp_path / "imports.py")],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert run.returncode == 0, run.stdout + run.stderr
     state = json.loads(run.stdout.split("STATE ", 1)[1])
-    assert state["found_before"] is False and state["dist_before"] is False  # no editable pdlib there
+    assert (
+        state["found_before"] is False and state["dist_before"] is False
+    )  # no editable pdlib there
     assert Path(state["file"]).is_relative_to(venv) and not Path(state["file"]).is_relative_to(ROOT)
     assert Path(state["style"]).is_relative_to(venv) and Path(state["style"]).is_file()
     assert state["axes"] >= 3 and state["version"] == package_version(ROOT)
     assert f"Installed pdlib {package_version(ROOT)}; no restart needed." in run.stdout
-    again = subprocess.run([str(python), str(tmp_path / "again.py"), str(cell)], cwd=work, env=env,
-                           capture_output=True, text=True, timeout=120)
-    assert again.returncode == 0 and again.stdout.startswith("AGAIN ") and "Installed" not in again.stdout, \
-        again.stdout + again.stderr
+    again = subprocess.run(
+        [str(python), str(tmp_path / "again.py"), str(cell)],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert (
+        again.returncode == 0
+        and again.stdout.startswith("AGAIN ")
+        and "Installed" not in again.stdout
+    ), again.stdout + again.stderr
     assert Path(again.stdout.split("AGAIN ", 1)[1].strip()).is_relative_to(venv)
 
 
 # --- the workflows -----------------------------------------------------------------------------
 
+
 def _schema_check(*paths):
-    return subprocess.run([str(BIN / "check-jsonschema"), "--builtin-schema", "vendor.github-workflows",
-                           *map(str, paths)], capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [
+            str(BIN / "check-jsonschema"),
+            "--builtin-schema",
+            "vendor.github-workflows",
+            *map(str, paths),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 def test_the_workflows_are_valid_github_workflows():
@@ -383,8 +493,10 @@ def test_the_workflows_are_valid_github_workflows():
 def test_the_schema_check_rejects_a_broken_workflow(tmp_path):
     text = WORKFLOWS[0].read_text()
     assert "runs-on: ubuntu-latest" in text
-    for broken in (text.replace("runs-on: ubuntu-latest", "runs_on: ubuntu-latest"),
-                   text.replace("\njobs:\n", "\njob:\n")):
+    for broken in (
+        text.replace("runs-on: ubuntu-latest", "runs_on: ubuntu-latest"),
+        text.replace("\njobs:\n", "\njob:\n"),
+    ):
         (tmp_path / "w.yml").write_text(broken)
         assert _schema_check(tmp_path / "w.yml").returncode != 0
 
@@ -403,8 +515,14 @@ def test_each_layout_has_its_workflow_and_only_one_runs():
         assert first["if"] == f"vars.PUBLISH_LAYOUT == '{layout}'"
         assert any(step.get("run") == "make PYTHON=python publish" for step in first["steps"])
     build, deploy = public["jobs"]["build"], public["jobs"]["deploy"]
-    assert {"uses": "actions/upload-pages-artifact@v3", "with": {"path": "_build/publish/site"}} in build["steps"]
-    assert deploy["needs"] == "build" and deploy["permissions"] == {"pages": "write", "id-token": "write"}
+    assert {
+        "uses": "actions/upload-pages-artifact@v3",
+        "with": {"path": "_build/publish/site"},
+    } in build["steps"]
+    assert deploy["needs"] == "build" and deploy["permissions"] == {
+        "pages": "write",
+        "id-token": "write",
+    }
     assert deploy["steps"][0]["uses"] == "actions/deploy-pages@v4"
     push = "\n".join(s.get("run", "") for s in private["jobs"]["publish"]["steps"])
     env = next(s["env"] for s in private["jobs"]["publish"]["steps"] if "env" in s)
@@ -415,8 +533,9 @@ def test_each_layout_has_its_workflow_and_only_one_runs():
 
 def test_publish_writes_the_classroom_template(published):
     template = published / "classroom"
-    assert sorted(p.name for p in (template / "exercises").glob("*.ipynb")) == \
-        sorted(p.name for p in (published / "notebooks" / "exercises").glob("*.ipynb"))
+    assert sorted(p.name for p in (template / "exercises").glob("*.ipynb")) == sorted(
+        p.name for p in (published / "notebooks" / "exercises").glob("*.ipynb")
+    )
     flow = (template / ".github" / "workflows" / "classroom.yml").read_text()
     assert f"pdlib[grader] @ {wheel_url(SETTINGS, package_version(ROOT))}" in flow
     assert _schema_check(template / ".github" / "workflows" / "classroom.yml").returncode == 0

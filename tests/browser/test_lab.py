@@ -38,6 +38,7 @@ def relative_error(ours, theirs):
 
 # ---- the widget ----------------------------------------------------------------------------
 
+
 def params(page, root):
     return json.loads(root.get_attribute("data-params"))
 
@@ -72,7 +73,8 @@ def test_keyboard_moves_damping_across_critical_and_the_regime_follows(lab):
         assert d != last_d, "the plot of x(t) did not change with b"
         last_d = d
         assert float(field(root, "zeta").get_attribute("data-value")) == pytest.approx(
-            pdlib.damping_ratio(p["m"], p["k"], p["b"]), rel=1e-12)
+            pdlib.damping_ratio(p["m"], p["k"], p["b"]), rel=1e-12
+        )
         if p["b"] > bc + 0.5:
             break
     assert seen == {"underdamped", "critical", "overdamped"}
@@ -87,10 +89,15 @@ def test_stability_warning_appears_beyond_the_limit_and_disappears_below(lab):
     limit_text = field(root, "limit").inner_text()
     select.click()
     select.select_option("explicit_euler")
-    page.wait_for_function("root => JSON.parse(root.dataset.params).method === 'explicit_euler'",
-                           arg=root.element_handle())
+    page.wait_for_function(
+        "root => JSON.parse(root.dataset.params).method === 'explicit_euler'",
+        arg=root.element_handle(),
+    )
     assert root.locator("path.pdlab-path-x").get_attribute("d") != before
-    assert field(root, "limit").inner_text() != limit_text and "explicit Euler" in field(root, "limit").inner_text()
+    assert (
+        field(root, "limit").inner_text() != limit_text
+        and "explicit Euler" in field(root, "limit").inner_text()
+    )
 
     warning = root.locator(".pdlab-warning")
     slider = root.get_by_role("slider", name="Time step Δt")
@@ -112,7 +119,9 @@ def test_stability_warning_appears_beyond_the_limit_and_disappears_below(lab):
     p = params(page, root)
     assert p["dt"] * math.sqrt(p["k"] / p["m"]) < limit
     assert warning.is_hidden() and root.get_attribute("data-stable") == "true"
-    assert float(field(root, "limit").get_attribute("data-value")) == pytest.approx(limit, rel=1e-12)
+    assert float(field(root, "limit").get_attribute("data-value")) == pytest.approx(
+        limit, rel=1e-12
+    )
 
 
 def test_desired_velocity_moves_the_resting_point_readout(lab):
@@ -125,8 +134,9 @@ def test_desired_velocity_moves_the_resting_point_readout(lab):
         press_and_wait(page, root, slider, key)
         p = params(page, root)
         shown = float(field(root, "rest").get_attribute("data-value"))
-        assert shown == pytest.approx(pdlib.steady_state(p["m"], p["k"], p["b"], p["x_d"], p["v_d"]),
-                                      rel=1e-12, abs=1e-15)
+        assert shown == pytest.approx(
+            pdlib.steady_state(p["m"], p["k"], p["b"], p["x_d"], p["v_d"]), rel=1e-12, abs=1e-15
+        )
         assert shown == pytest.approx(p["x_d"] + p["b"] * p["v_d"] / p["k"], rel=1e-12, abs=1e-15)
         rests.append(shown)
     assert len(set(rests)) >= 5  # it moved with v_d
@@ -136,8 +146,12 @@ def test_desired_velocity_moves_the_resting_point_readout(lab):
     common = dict(eps=p["eps"], x0=p["x0"], v0=p["v0"], m=p["m"], k=p["k"], b=p["b"], x_d=rest)
     exact = time_to_within(**common)
     sim = steps_to_settle(**common, dt=p["dt"], method=p["method"]) * p["dt"]
-    assert float(field(root, "settle-exact").get_attribute("data-value")) == pytest.approx(exact, rel=1e-9)
-    assert float(field(root, "settle-sim").get_attribute("data-value")) == pytest.approx(sim, rel=1e-12)
+    assert float(field(root, "settle-exact").get_attribute("data-value")) == pytest.approx(
+        exact, rel=1e-9
+    )
+    assert float(field(root, "settle-sim").get_attribute("data-value")) == pytest.approx(
+        sim, rel=1e-12
+    )
 
 
 def test_pause_and_resume_the_animation(lab):
@@ -145,7 +159,9 @@ def test_pause_and_resume_the_animation(lab):
     root = page.locator("div.pdlab").first
     root.scroll_into_view_if_needed()  # the animation runs while the lab is on screen
     clock = root.locator(".pdlab-clock")
-    root.get_by_role("button", name="Restart").click()  # from t = 0: the run lasts longer than the test
+    root.get_by_role(
+        "button", name="Restart"
+    ).click()  # from t = 0: the run lasts longer than the test
     button = root.get_by_role("button", name="Pause the animation")
     page.wait_for_timeout(400)
     first = clock.inner_text()
@@ -188,8 +204,17 @@ def test_every_control_is_labelled_and_focusable(lab):
         assert len(name) >= 4, control.evaluate("el => el.outerHTML")
         control.focus()
         assert control.evaluate("el => document.activeElement === el"), name
-    for label in ("Mass m", "Stiffness k", "Damping b", "Initial position x0", "Initial velocity v0",
-                  "Target x_d", "Desired velocity v_d", "Band half-width ε", "Time step Δt"):
+    for label in (
+        "Mass m",
+        "Stiffness k",
+        "Damping b",
+        "Initial position x0",
+        "Initial velocity v0",
+        "Target x_d",
+        "Desired velocity v_d",
+        "Band half-width ε",
+        "Time step Δt",
+    ):
         assert root.get_by_role("slider", name=label).count() == 1, label
     assert root.get_by_role("combobox", name="Integrator").count() == 1
     assert root.get_by_role("button", name="Pause the animation").count() == 1
@@ -220,13 +245,23 @@ def test_lab_loads_offline_without_errors_in_light_and_dark(open_page, scheme):
                 background: getComputedStyle(lab).backgroundColor};
     }""")
     assert colours["base"] and colours["primary"], "the theme's colour variables are missing"
-    probe = page.evaluate("""c => { const d = document.createElement('div'); d.style.color = c;
+    probe = page.evaluate(
+        """c => { const d = document.createElement('div'); d.style.color = c;
         document.body.appendChild(d); const out = getComputedStyle(d).color; d.remove(); return out; }""",
-                          colours["base"])
+        colours["base"],
+    )
     assert colours["text"] == probe, colours
-    lum = [int(v) for v in colours["background"].replace("rgba(", "").replace("rgb(", "").rstrip(")").split(",")[:3]]
+    lum = [
+        int(v)
+        for v in colours["background"]
+        .replace("rgba(", "")
+        .replace("rgb(", "")
+        .rstrip(")")
+        .split(",")[:3]
+    ]
     assert (sum(lum) / 3 > 128) == (scheme == "light"), colours
     from built_site import SCREENSHOTS
+
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
     page.locator("div.pdlab").first.screenshot(path=str(SCREENSHOTS / f"pd_lab-{scheme}.png"))
 
@@ -255,12 +290,15 @@ def test_many_labs_of_every_preset_on_one_page(lab):
     # the script loaded a second time changes nothing: one copy numbers every lab
     page_js = "document.querySelector('script[src*=\"pdlab/page.js\"]').src"
     page.add_script_tag(url=page.evaluate(page_js))
-    page.evaluate("""presets => {
+    page.evaluate(
+        """presets => {
         const host = document.querySelector('article');
         for (const p of presets) for (const c of ['', ' data-compact'])
             host.insertAdjacentHTML('beforeend', `<div class="pdlab" data-preset="${p}"${c}></div>`);
         window.pdlab.init();
-    }""", PRESETS)
+    }""",
+        PRESETS,
+    )
     labs = page.locator("div.pdlab.pdlab-ready")
     assert labs.count() == on_page + 2 * len(PRESETS)
     clash = page.evaluate("""() => {
@@ -274,7 +312,10 @@ def test_many_labs_of_every_preset_on_one_page(lab):
     counts = {}
     for i in range(on_page, labs.count()):
         lab_el = labs.nth(i)
-        key = (lab_el.get_attribute("data-preset"), lab_el.get_attribute("data-compact") is not None)
+        key = (
+            lab_el.get_attribute("data-preset"),
+            lab_el.get_attribute("data-compact") is not None,
+        )
         counts[key] = lab_el.locator("input, select").count()
         assert lab_el.locator("path.pdlab-path-x").count() == 1
         assert lab_el.locator("path.pdlab-path-phase").count() == 1
@@ -291,11 +332,25 @@ def test_many_labs_of_every_preset_on_one_page(lab):
     tracking = page.locator("div.pdlab[data-preset='tracking']").first
     p = params(page, tracking)
     keys = page.evaluate("window.pdlab.KEYFRAMES")
-    sim = tracking.evaluate("el => ({x: Array.from(el.pdlab.sim.x), v: Array.from(el.pdlab.sim.v)})")
+    sim = tracking.evaluate(
+        "el => ({x: Array.from(el.pdlab.sim.x), v: Array.from(el.pdlab.sim.v)})"
+    )
     steps = len(sim["x"]) - 1
-    index = np.minimum(np.floor(np.arange(steps) * p["dt"] / p["hold"] + 1e-9), len(keys) - 1).astype(int)
-    ref = pdlib.simulate(p["m"], p["k"], p["b"], p["x0"], p["v0"], p["dt"], steps, p["method"],
-                         x_d=np.asarray(keys)[index], v_d=p["v_d"])
+    index = np.minimum(
+        np.floor(np.arange(steps) * p["dt"] / p["hold"] + 1e-9), len(keys) - 1
+    ).astype(int)
+    ref = pdlib.simulate(
+        p["m"],
+        p["k"],
+        p["b"],
+        p["x0"],
+        p["v0"],
+        p["dt"],
+        steps,
+        p["method"],
+        x_d=np.asarray(keys)[index],
+        v_d=p["v_d"],
+    )
     assert relative_error(sim["x"], ref.x) <= TOL and relative_error(sim["v"], ref.v) <= TOL
     assert len(set(index)) == len(keys)
     # data-* attributes set a lab's starting values
@@ -318,24 +373,39 @@ def test_full_lab_switches_to_a_keyframed_target(lab):
     assert hold.is_hidden() and root.get_by_role("slider", name="Target x_d").is_visible()
     target_d = root.locator("path.pdlab-target").get_attribute("d")
     root.get_by_role("combobox", name="Target").select_option("keyframes")
-    page.wait_for_function("root => JSON.parse(root.dataset.params).target === 'keyframes'",
-                           arg=root.element_handle())
+    page.wait_for_function(
+        "root => JSON.parse(root.dataset.params).target === 'keyframes'", arg=root.element_handle()
+    )
     assert hold.is_visible() and root.get_by_role("slider", name="Target x_d").is_hidden()
     keys = page.evaluate("window.pdlab.KEYFRAMES")
     p = params(page, root)
     new_d = root.locator("path.pdlab-target").get_attribute("d")
     assert new_d != target_d and new_d.count("L") == 2 * len(keys) - 1  # one level per keyframe
     rest = float(field(root, "rest").get_attribute("data-value"))
-    assert rest == pytest.approx(pdlib.steady_state(p["m"], p["k"], p["b"], keys[-1], p["v_d"]), abs=1e-15)
+    assert rest == pytest.approx(
+        pdlib.steady_state(p["m"], p["k"], p["b"], keys[-1], p["v_d"]), abs=1e-15
+    )
     assert "after the last keyframe" in field(root, "settle-exact").inner_text()
     hold.focus()
     press_and_wait(page, root, hold, "ArrowLeft")
     p = params(page, root)
     sim = root.evaluate("el => Array.from(el.pdlab.sim.x)")
     steps = len(sim) - 1
-    index = np.minimum(np.floor(np.arange(steps) * p["dt"] / p["hold"] + 1e-9), len(keys) - 1).astype(int)
-    ref = pdlib.simulate(p["m"], p["k"], p["b"], p["x0"], p["v0"], p["dt"], steps, p["method"],
-                         x_d=np.asarray(keys)[index], v_d=p["v_d"])
+    index = np.minimum(
+        np.floor(np.arange(steps) * p["dt"] / p["hold"] + 1e-9), len(keys) - 1
+    ).astype(int)
+    ref = pdlib.simulate(
+        p["m"],
+        p["k"],
+        p["b"],
+        p["x0"],
+        p["v0"],
+        p["dt"],
+        steps,
+        p["method"],
+        x_d=np.asarray(keys)[index],
+        v_d=p["v_d"],
+    )
     assert relative_error(sim, ref.x) <= TOL
     assert log.console_errors == []
 
@@ -366,11 +436,14 @@ def test_smoothdamp_mode_runs_pdlib_engines_against_the_exact_critically_damped_
         p = params(page, root)
         omega = 2.0 / p["smooth_time"]
         assert (p["m"], p["k"], p["b"]) == pytest.approx((1.0, omega**2, 2.0 * omega), rel=1e-15)
-        sim = root.evaluate("el => ({x: Array.from(el.pdlab.sim.x), v: Array.from(el.pdlab.sim.v),"
-                            " snaps: el.pdlab.sim.snaps})")
+        sim = root.evaluate(
+            "el => ({x: Array.from(el.pdlab.sim.x), v: Array.from(el.pdlab.sim.v),"
+            " snaps: el.pdlab.sim.snaps})"
+        )
         frames = len(sim["x"]) - 1
-        x, v = engines.smooth_damp_run(p["x0"], p["v0"], np.full(frames, p["x_d"]),
-                                       p["smooth_time"], p["dt"], guard=guard)
+        x, v = engines.smooth_damp_run(
+            p["x0"], p["v0"], np.full(frames, p["x_d"]), p["smooth_time"], p["dt"], guard=guard
+        )
         assert relative_error(sim["x"], x) <= TOL and relative_error(sim["v"], v) <= TOL
         # the exact curve: e(t) = (e0 + (v0 + omega e0) t) exp(-omega t), written out here
         ex = root.evaluate("el => ({t: el.pdlab.exact.t, x: el.pdlab.exact.x})")
@@ -379,7 +452,8 @@ def test_smoothdamp_mode_runs_pdlib_engines_against_the_exact_critically_damped_
         assert relative_error(ex["x"], closed) <= TOL
         exact = time_to_within(p["eps"], p["x0"], p["v0"], 1.0, omega**2, 2.0 * omega, p["x_d"])
         assert float(field(root, "settle-exact").get_attribute("data-value")) == pytest.approx(
-            exact, rel=1e-9)
+            exact, rel=1e-9
+        )
         snaps = guard_frames(x, v, p["x_d"], p["smooth_time"], p["dt"]) if guard else []
         assert sim["snaps"] == snaps
         return p, sim
@@ -402,8 +476,9 @@ def test_smoothdamp_mode_runs_pdlib_engines_against_the_exact_critically_damped_
     assert min(sim["x"]) >= p["x_d"]  # never past it
     # without the guard the same throw crosses the target, as the exact motion does
     root.get_by_role("combobox", name="Overshoot guard").select_option("off")
-    page.wait_for_function("root => JSON.parse(root.dataset.params).guard === 'off'",
-                           arg=root.element_handle())
+    page.wait_for_function(
+        "root => JSON.parse(root.dataset.params).guard === 'off'", arg=root.element_handle()
+    )
     p, sim = check(guard=False)
     assert min(sim["x"]) < p["x_d"] and "off" in field(root, "guard").inner_text()
     assert log.console_errors == []

@@ -69,16 +69,25 @@ def resolve(page: str, href: str) -> tuple[str, Path] | None:
     elif match := REPOSITORY.match(href):
         repo, (branch, path) = SETTINGS.owner_repo, match.groups()
         branch, path, kind = branch or SETTINGS.branch, path or "", "repository"
-    elif "mybinder.org" in href or "colab.research.google.com" in href or f"/{SETTINGS.owner_repo}" in href:
+    elif (
+        "mybinder.org" in href
+        or "colab.research.google.com" in href
+        or f"/{SETTINGS.owner_repo}" in href
+    ):
         raise AssertionError(f"{page}: a launch or repository link of another form: {href}")
     elif not href.startswith(("http:", "https:", "mailto:", "#")) and (
-            "_downloads/" in href or "_sources/" in href or href.split("#")[0].endswith((".ipynb", ".pdf"))):
+        "_downloads/" in href
+        or "_sources/" in href
+        or href.split("#")[0].endswith((".ipynb", ".pdf"))
+    ):
         target = (SITE / page).parent / urllib.parse.unquote(href.split("#")[0].split("?")[0])
         return "download", target.resolve()
     else:
         return None
     assert (repo, branch) == (SETTINGS.owner_repo, SETTINGS.branch), (page, href)
-    assert path == "" or path.startswith("notebooks/"), f"{page}: {href} opens {path}, not notebooks/"
+    assert path == "" or path.startswith("notebooks/"), (
+        f"{page}: {href} opens {path}, not notebooks/"
+    )
     return kind, PUBLISHED / path
 
 
@@ -94,7 +103,9 @@ def test_every_link_opens_a_published_file_without_solutions(page):
             opened.setdefault(kind, []).append(target)
             if target.is_file() and target.suffix in (".ipynb", ".html", ".md", ".py", ".txt"):
                 text = readable(target)
-                assert not [line for line in SECRET if line in text], f"{page}: {href} shows a solution"
+                assert not [line for line in SECRET if line in text], (
+                    f"{page}: {href} shows a solution"
+                )
                 assert BEGIN not in text, f"{page}: {href} shows a solution region"
     assert set(opened.get("repository", [])) == {PUBLISHED}, (page, opened.get("repository"))
     assert (PUBLISHED / "notebooks").is_dir() and (PUBLISHED / "requirements.txt").is_file()
@@ -109,19 +120,28 @@ def test_every_link_opens_a_published_file_without_solutions(page):
 @pytest.mark.parametrize("path", EXERCISES, ids=lambda p: p.name)
 def test_the_exercise_page_offers_the_published_student_version(path):
     page = f"exercises/{path.stem}"
-    downloads = [t for href in hrefs(page) if (found := resolve(page, href)) and found[0] == "download"
-                 for t in [found[1]] if "_downloads" in t.parts and t.suffix == ".ipynb"]
+    downloads = [
+        t
+        for href in hrefs(page)
+        if (found := resolve(page, href)) and found[0] == "download"
+        for t in [found[1]]
+        if "_downloads" in t.parts and t.suffix == ".ipynb"
+    ]
     assert len({d.read_bytes() for d in downloads}) == 1, downloads
     offered = nbformat.read(downloads[0], as_version=4)
     assert offered == nbformat.read(PUBLISHED / "notebooks" / "exercises" / path.name, as_version=4)
 
 
-def test_the_published_notebooks_are_the_student_versions_and_every_check_is_not_attempted(tmp_path):
+def test_the_published_notebooks_are_the_student_versions_and_every_check_is_not_attempted(
+    tmp_path,
+):
     url = wheel_url(SETTINGS, package_version(ROOT))
     for path in EXERCISES:
         nb = nbformat.read(PUBLISHED / "notebooks" / "exercises" / path.name, as_version=4)
         assert is_install_cell(nb.cells[0]) and repr(url) in nb.cells[0].source
-        expected = student_notebook(nbformat.read(path, as_version=4), str(path), site_url=SETTINGS.site_url)
+        expected = student_notebook(
+            nbformat.read(path, as_version=4), str(path), site_url=SETTINGS.site_url
+        )
         assert nb.cells[1:] == expected.cells, path.name
         assert STUB in readable(PUBLISHED / "notebooks" / "exercises" / path.name)
         nbformat.write(nb, tmp_path / path.name)
@@ -144,7 +164,8 @@ def test_nothing_published_holds_a_solution():
     assert find_solutions_in_site(PUBLISHED / "notebooks", ROOT / "exercises") == []
     notebooks = sorted((PUBLISHED / "notebooks").rglob("*.ipynb"))
     assert len(notebooks) == len(NOTEBOOK_PAGES) and all(
-        is_install_cell(nbformat.read(p, as_version=4).cells[0]) for p in notebooks)
+        is_install_cell(nbformat.read(p, as_version=4).cells[0]) for p in notebooks
+    )
 
 
 def test_the_published_site_is_the_public_edition():
@@ -153,8 +174,11 @@ def test_the_published_site_is_the_public_edition():
     public = {p.relative_to(PUBLIC_SITE) for p in PUBLIC_SITE.rglob("*") if p.is_file()}
     published = {p.relative_to(SITE) for p in SITE.rglob("*") if p.is_file()} - {Path(".nojekyll")}
     assert published == public, sorted(published ^ public)[:10]
-    differ = [str(rel) for rel in sorted(public)
-              if (SITE / rel).read_bytes() != (PUBLIC_SITE / rel).read_bytes()]
+    differ = [
+        str(rel)
+        for rel in sorted(public)
+        if (SITE / rel).read_bytes() != (PUBLIC_SITE / rel).read_bytes()
+    ]
     assert not differ, differ[:10]
 
 
@@ -168,7 +192,9 @@ def test_the_published_site_is_the_public_build_of_this_run():
         rel = source.relative_to(SITE / "_sources")
         staged = stage / rel
         if source.is_file() and staged.is_file():
-            assert source.read_bytes() == staged.read_bytes(), f"{rel} differs from the staged source"
+            assert source.read_bytes() == staged.read_bytes(), (
+                f"{rel} differs from the staged source"
+            )
             compared += 1
     assert compared >= len(PAGES) - 1
     page = (SITE / "chapters" / f"{Path(NOTEBOOK_PAGES[0]).name}.html").read_text()
@@ -179,14 +205,18 @@ def test_the_published_site_is_the_public_build_of_this_run():
 
 def test_the_link_check_rejects_what_would_open_a_source_or_another_place():
     repo, branch = SETTINGS.owner_repo, SETTINGS.branch
-    for href in (f"https://colab.research.google.com/github/{repo}/blob/{branch}/exercises/a.ipynb",
-                 f"https://colab.research.google.com/github/{repo}/blob/main/notebooks/exercises/a.ipynb",
-                 f"https://mybinder.org/v2/gh/{repo}/{branch}?urlpath=lab/tree/exercises/a.ipynb",
-                 f"https://mybinder.org/v2/gh/someone/else/{branch}?urlpath=lab/tree/notebooks/a.ipynb",
-                 f"{SETTINGS.repository}/blob/{branch}/exercises/a.ipynb",
-                 f"{SETTINGS.repository}/edit/main/exercises/a.ipynb"):
+    for href in (
+        f"https://colab.research.google.com/github/{repo}/blob/{branch}/exercises/a.ipynb",
+        f"https://colab.research.google.com/github/{repo}/blob/main/notebooks/exercises/a.ipynb",
+        f"https://mybinder.org/v2/gh/{repo}/{branch}?urlpath=lab/tree/exercises/a.ipynb",
+        f"https://mybinder.org/v2/gh/someone/else/{branch}?urlpath=lab/tree/notebooks/a.ipynb",
+        f"{SETTINGS.repository}/blob/{branch}/exercises/a.ipynb",
+        f"{SETTINGS.repository}/edit/main/exercises/a.ipynb",
+    ):
         with pytest.raises(AssertionError):
             resolve("chapters/x", href)
-    assert resolve("chapters/x", f"{SETTINGS.repository}/tree/{branch}/notebooks/chapters") == \
-        ("repository", PUBLISHED / "notebooks" / "chapters")
+    assert resolve("chapters/x", f"{SETTINGS.repository}/tree/{branch}/notebooks/chapters") == (
+        "repository",
+        PUBLISHED / "notebooks" / "chapters",
+    )
     assert resolve("chapters/x", "https://doi.org/10.1000/x") is None
