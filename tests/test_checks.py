@@ -1,4 +1,7 @@
-"""pdlib.checks: every check passes the reference and rejects the known wrong answers, each with its hint."""
+"""pdlib.checks: every check passes the reference and rejects the known wrong answers.
+
+Each known wrong answer gets its own hint.
+"""
 
 import math
 import time
@@ -273,7 +276,8 @@ def test_a_tighter_critical_rule_is_rejected():
 
 
 def test_near_critical_cases_stay_clear_of_every_rule():
-    """No fixed case lies within a factor 2.5 of the rule (1e-9) or of the looser mistakes' rules."""
+    """No fixed case lies within a factor 2.5 of the rule (1e-9) or of the looser mistakes'
+    rules."""
     from pdlib.checks.content import n01_spring_mass
     from pdlib.model import CRITICAL_RTOL
 
@@ -519,7 +523,9 @@ def test_a_pair_may_be_any_sequence_of_two_and_a_number_any_scalar(capsys):
     assert capsys.readouterr().out.count("cases passed") == 5
     with pytest.raises(
         checks.CheckFailed,
-        match="expected the new state \\(x_new, v_new\\), that is a tuple of two numbers .*any sequence of two",
+        match="expected the new state \\(x_new, v_new\\), that is a tuple of two numbers "
+        ".*any sequence of two",
+
     ):
         checks.semi_implicit_euler_step(lambda *a: np.array([step(*a)]))
     with pytest.raises(checks.CheckFailed, match="in the returned pair, expected a single number"):
@@ -706,7 +712,9 @@ def test_a_question_is_judged_on_plain_data_as_the_grader_sees_it():
 
 
 def test_keys_are_not_readable_in_the_source():
-    """The right option never stands next to its key: the source holds hashes, never a key() call."""
+    """The right option never stands next to its key: the source holds hashes, never a key()
+    call."""
+
     source = "\n".join(Path(m.__file__).read_text(encoding="utf-8") for m in content.MODULES)
     tree = ast.parse(source)
     assert not [

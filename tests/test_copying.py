@@ -220,7 +220,8 @@ SOURCES = {
         "__file__",
     ),
     "inspect.getsource": (
-        "import inspect\nimport pdlib.checks\ninspect.getsource(pdlib.checks.content.n05_desired_velocity)",
+        "import inspect\nimport pdlib.checks\n"
+        "inspect.getsource(pdlib.checks.content.n05_desired_velocity)",
         3,
         "inspect.getsource",
     ),
@@ -258,7 +259,9 @@ def test_an_exercise_stem_counts_only_when_given():
 CHANGES = {
     "assignment": "import pdlib.checks\npdlib.checks.Exercise._run = lambda self, f: 1",
     "assignment through an alias": "from pdlib import checks\nchecks._record = print",
-    "assignment into the catalogue": "import pdlib.checks as c\nc.CATALOGUE['steady_state'].reference = abs",
+    "assignment into the catalogue": (
+        "import pdlib.checks as c\nc.CATALOGUE['steady_state'].reference = abs"
+    ),
     "setattr": "import pdlib.checks\nsetattr(pdlib.checks.engine, 'x', 1)",
     "delattr": "import pdlib.checks\ndelattr(pdlib.checks, 'steady_state')",
     "del": "import pdlib.checks\ndel pdlib.checks.engine.CASE_TIMEOUT",
@@ -266,11 +269,24 @@ CHANGES = {
     "module __dict__": "import pdlib.checks\npdlib.checks.__dict__['steady_state'] = print",
     "vars": "import pdlib.checks\nvars(pdlib.checks.engine)['_record'] = print",
     "mutating method": "import pdlib.checks\npdlib.checks.CATALOGUE.update({})",
-    "list of mistakes": "import pdlib.checks as c\nex = c.CATALOGUE['pd_force']\nex.mistakes.clear()",
-    "monkeypatch": "import pdlib.checks\nmonkeypatch.setattr(pdlib.checks.engine, '_record', print)",
-    "mock.patch": "from unittest import mock\nwith mock.patch('pdlib.checks.engine._record'):\n    pass",
-    "patch.object": "from unittest.mock import patch\nimport pdlib.checks\npatch.object(pdlib.checks.engine, 'x')",
-    "object.__setattr__": "import pdlib.checks\nex = pdlib.checks.steady_state\nobject.__setattr__(ex, 'kind', 1)",
+    "list of mistakes": (
+        "import pdlib.checks as c\nex = c.CATALOGUE['pd_force']\nex.mistakes.clear()"
+    ),
+    "monkeypatch": (
+        "import pdlib.checks\nmonkeypatch.setattr(pdlib.checks.engine, '_record', print)"
+    ),
+    "mock.patch": (
+        "from unittest import mock\nwith mock.patch('pdlib.checks.engine._record'):\n    pass"
+    ),
+    "patch.object": (
+        "from unittest.mock import patch\nimport pdlib.checks\n"
+        "patch.object(pdlib.checks.engine, 'x')"
+    ),
+    "object.__setattr__": (
+        "import pdlib.checks\nex = pdlib.checks.steady_state\n"
+        "object.__setattr__(ex, 'kind', 1)"
+    ),
+
     "through the grader's module": "import pdlib.exercises.grade as g\ng.checks.CATALOGUE['x'] = 1",
 }
 
@@ -318,7 +334,8 @@ def test_reading_a_check_s_reference_is_flagged(route):
 
 def test_reading_the_cases_in_a_loop_is_flagged():
     found = flags(
-        "import pdlib.checks\nfor name, ex in pdlib.checks.CATALOGUE.items():\n    print(ex.cases())"
+        "import pdlib.checks\n"
+        "for name, ex in pdlib.checks.CATALOGUE.items():\n    print(ex.cases())"
     )
     only(found, None, 0, 3, "reads the check's cases")
 
@@ -338,11 +355,14 @@ HONEST = [
     solution("x_d + b * v_d / k"),
     "pdlib.checks.steady_state(steady_state)",
     solution("k * (x_d - x) + b * (v_d - v)", "pd_force", "x, v, x_d, v_d, k, b"),
-    "from pdlib import checks\nchecks.pd_force(pd_force)\nchecks.choice('regime', 'b')\nchecks.number('q', 1.5)",
+    "from pdlib import checks\nchecks.pd_force(pd_force)\nchecks.choice('regime', 'b')\n"
+    "checks.number('q', 1.5)",
     "traj = pdlib.simulate('semi-implicit', x0=1.0, v0=0.0, m=1.0, k=4.0, b=1.0, dt=0.01, n=10)\n"
     "z = pdlib.damping_ratio(1.0, 4.0, 4.0)\nw = pdlib.natural_frequency(1, 4)",
-    "from pdlib.model import damping_ratio, natural_frequency as wn\nimport pdlib.model as pm\npm.damping_ratio(1, 4, 4)",
-    "import matplotlib.pyplot as plt\nfrom scipy.special import lambertw\nplt.plot([1, 2])\nmath.sqrt(2.0)",
+    "from pdlib.model import damping_ratio, natural_frequency as wn\nimport pdlib.model as pm\n"
+    "pm.damping_ratio(1, 4, 4)",
+    "import matplotlib.pyplot as plt\nfrom scipy.special import lambertw\nplt.plot([1, 2])\n"
+    "math.sqrt(2.0)",
     "import pdlib.checks\npdlib.checks.CASE_TIMEOUT\nprint(pdlib.checks.steady_state.name)",
     "for name, row in {'a': 1}.items():\n    row.reference = 2\ncases = [1]\ncases.append(2)",
 ]
@@ -377,7 +397,9 @@ def test_a_cell_that_does_not_parse_is_skipped():
 
 def test_magics_and_shell_lines_keep_line_numbers():
     cell = (
-        "%matplotlib inline\n!ls -l\nfiles = !ls\npdlib.model?\nfrom pdlib.model import steady_state as s\n"
+        "%matplotlib inline\n!ls -l\nfiles = !ls\npdlib.model?\n"
+        "from pdlib.model import steady_state as s\n"
+
         "if True:\n    %time s(1, 1, 1, 1, 1)\n    x = 1"
     )
     found = flags(cell)

@@ -29,7 +29,10 @@ def solution_lines(nb):
 
 
 def test_strip_keeps_indentation_and_everything_outside():
-    src = "x = 1\ndef f(a):\n    '''doc'''\n    ### BEGIN SOLUTION\n    y = a + 1\n    return y\n    ### END SOLUTION\nz = 2"
+    src = (
+        "x = 1\ndef f(a):\n    '''doc'''\n    ### BEGIN SOLUTION\n    y = a + 1\n    return y\n"
+        "    ### END SOLUTION\nz = 2"
+    )
     assert strip_solutions(src) == f"x = 1\ndef f(a):\n    '''doc'''\n    {STUB}\nz = 2"
 
 
@@ -232,7 +235,8 @@ def test_the_site_pages_keep_their_roles_and_lose_the_folded_solutions():
 def _book(tmp_path, config):
     (tmp_path / "_config.yml").write_text(config)
     (tmp_path / "references.bib").write_text(
-        "@inproceedings{allen2012misconceptions,\n  author = {Allen, Brian F. and Faloutsos, Petros},\n"
+        "@inproceedings{allen2012misconceptions,\n"
+        "  author = {Allen, Brian F. and Faloutsos, Petros},\n"
         "  title = {Misconceptions of {PD} Control},\n  year = {2012},\n}\n"
         "@book{Three, author = {One, A. and Two, B. and Three, C.}, year = 1999}\n"
     )
@@ -294,7 +298,10 @@ from pdlib.exercises.copying import find_copying, forbidden_names  # noqa: E402
 
 
 def test_a_region_of_answers_becomes_none_at_the_marker_s_indentation():
-    src = f'x = 1\n  {BEGIN}\n  answer = "b"\n  # the reason, which is part of the answer\n\n  ratio = -0.707\n  {END}\ny = 2'
+    src = (
+        f'x = 1\n  {BEGIN}\n  answer = "b"\n  # the reason, which is part of the answer\n\n'
+        f"  ratio = -0.707\n  {END}\ny = 2"
+    )
     assert strip_solutions(src) == "x = 1\n  answer = None\n  ratio = None\ny = 2"
     assert strip_solutions(f"{BEGIN}\nanswer = (1, 'a')\n{END}") == "answer = None"
 
@@ -395,7 +402,9 @@ def test_each_misconception_chapter_predicts_then_runs(stem):
 def test_question_checks_are_not_copying():
     cells = [
         'import pdlib.checks\nanswer = "b"\npdlib.checks.choice("answer", answer)',
-        'from pdlib import checks\nchecks.number("ratio", 0.7)\nfrom pdlib.checks import choice\nchoice("a", "b")',
+        'from pdlib import checks\nchecks.number("ratio", 0.7)\n'
+        'from pdlib.checks import choice\nchoice("a", "b")',
+
     ]
     assert find_copying(cells, forbidden_names(), [p.stem for p in SOURCES]) == []
 

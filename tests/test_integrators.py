@@ -34,7 +34,9 @@ def test_exact_with_moving_target_matches_zero_order_hold(p):
     rng = np.random.default_rng(7)
     x_d = np.cumsum(rng.normal(0, 0.1, steps))
     v_d = rng.normal(0, 0.5, steps)
-    sys = control.ss([[0.0, 1.0], [-k / m, -b / m]], [[0.0], [1.0 / m]], np.eye(2), np.zeros((2, 1)))
+    sys = control.ss(
+        [[0.0, 1.0], [-k / m, -b / m]], [[0.0], [1.0 / m]], np.eye(2), np.zeros((2, 1))
+    )
     disc = control.sample_system(sys, dt, method="zoh")
     u = np.append(k * x_d + b * v_d, 0.0)  # input n acts during step n; the last one is unused
     ref = control.forced_response(disc, U=u, X0=[x0, v0]).states
@@ -216,7 +218,9 @@ def _record_validated_names(monkeypatch):
     """
     names, depth = [], [0]
     for attr, fn in list(vars(_validate).items()):
-        if attr.startswith("_") or not inspect.isfunction(fn) or fn.__module__ != _validate.__name__:
+        public = not attr.startswith("_") and inspect.isfunction(fn)
+        if not public or fn.__module__ != _validate.__name__:
+
             continue
         params = list(inspect.signature(fn).parameters)
         if attr == "step_count":

@@ -81,7 +81,8 @@ def test_settings_are_read_and_trailing_slashes_dropped(tmp_path):
 
 
 def test_the_book_s_configuration_holds_no_copy_of_the_place():
-    """_config.yml names no repository: the theme gets it from publish.yml (_ext/published_place)."""
+    """_config.yml names no repository: the theme gets it from publish.yml
+    (_ext/published_place)."""
     config = yaml.safe_load((ROOT / "_config.yml").read_text())
     assert "repository" not in config and not (config.get("html") or {}).get("baseurl")
     assert "published_place" in config["sphinx"]["local_extensions"]
@@ -173,7 +174,10 @@ def test_where_pdlib_is_installed_the_cell_does_nothing(monkeypatch, capsys):
 
 
 def _fake_install(monkeypatch, upgraded):
-    """pdlib missing; pip "installs" and moves the versions in ``upgraded`` (name: (before, after))."""
+    """pdlib missing; pip "installs" and moves the versions in ``upgraded``.
+
+    ``upgraded`` maps a name to its versions (before, after)."""
+
     calls = []
     state = {"after": False}
 

@@ -277,7 +277,7 @@ def test_vectorized_matches_elementwise():
 
 def test_mixed_regimes_in_one_call():
     """Each regime gives the same answer alone as inside a batch with the others."""
-    m, k = 1.0, 4.0
+    m = 1.0
     b = np.array([0.0, 0.8, 4.0, 9.0, 0.0])
     kk = np.array([4.0, 4.0, 4.0, 4.0, 0.0])
     t = time_to_within(1e-2, 1.0, -1.0, m, kk, b)
@@ -321,7 +321,9 @@ def _first_sign_change(e0, v0, m, k, b, t_max, n=200_001):
 
     ``inf`` when e keeps the sign it starts with on the whole grid.
     """
-    t = np.unique(np.concatenate([np.linspace(0.0, t_max, n), np.geomspace(t_max * 1e-9, t_max, 2001)]))
+    grid = [np.linspace(0.0, t_max, n), np.geomspace(t_max * 1e-9, t_max, 2001)]
+    t = np.unique(np.concatenate(grid))
+
     e = pdlib.response(t, e0, v0, m, k, b)[0]
     crossed = np.flatnonzero(np.sign(e[1:]) != np.sign(e0))
     if crossed.size == 0:

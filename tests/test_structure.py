@@ -48,7 +48,9 @@ def _floor(module: str) -> int:
     return FLOOR[top]
 
 
-def _resolve(module: str, path: Path, node: ast.ImportFrom | ast.Import) -> list[tuple[str, list[str]]]:
+def _resolve(
+    module: str, path: Path, node: ast.ImportFrom | ast.Import
+) -> list[tuple[str, list[str]]]:
     """The pdlib modules an import statement reads, each with the names it takes from it."""
     out = []
     if isinstance(node, ast.Import):
@@ -81,8 +83,15 @@ def _imports():
     found = []
     for module, path in MODULES.items():
         tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-        functions = [n for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))]
-        inside = {id(n) for f in functions for n in ast.walk(f) if isinstance(n, (ast.Import, ast.ImportFrom))}
+        functions = [
+            n for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))
+        ]
+        inside = {
+            id(n)
+            for f in functions
+            for n in ast.walk(f)
+            if isinstance(n, (ast.Import, ast.ImportFrom))
+        }
         for node in ast.walk(tree):
             if isinstance(node, (ast.Import, ast.ImportFrom)):
                 for target, names in _resolve(module, path, node):
@@ -146,8 +155,10 @@ def test_no_function_level_import_between_pdlib_modules():
 
 
 def test_no_private_name_crosses_a_module():
-    crossing = [f"{a} (line {line}) takes {', '.join(n for n in names if n.startswith('_'))} from {b}"
+    crossing = [f"{a} (line {line}) takes {', '.join(n for n in names if n.startswith('_'))}"
+                f" from {b}"
                 for a, b, names, line, _ in IMPORTS
+
                 if b != a and not b.startswith(a + ".") and any(n.startswith("_") for n in names)]
     assert not crossing, "\n".join(crossing)
 

@@ -237,7 +237,8 @@ def test_lab_loads_offline_without_errors_in_light_and_dark(open_page, scheme):
     assert log.failed == [], f"failed requests: {log.failed}"
     assert log.console_errors == [], f"console errors: {log.console_errors}"
     colours = page.evaluate("""() => {
-        const lab = document.querySelector('div.pdlab'), css = getComputedStyle(document.documentElement);
+        const lab = document.querySelector('div.pdlab');
+        const css = getComputedStyle(document.documentElement);
         return {text: getComputedStyle(lab.querySelector('dd')).color,
                 base: css.getPropertyValue('--pst-color-text-base').trim(),
                 path: getComputedStyle(lab.querySelector('path.pdlab-path-x')).stroke,
@@ -247,7 +248,8 @@ def test_lab_loads_offline_without_errors_in_light_and_dark(open_page, scheme):
     assert colours["base"] and colours["primary"], "the theme's colour variables are missing"
     probe = page.evaluate(
         """c => { const d = document.createElement('div'); d.style.color = c;
-        document.body.appendChild(d); const out = getComputedStyle(d).color; d.remove(); return out; }""",
+        document.body.appendChild(d); const out = getComputedStyle(d).color; d.remove();
+        return out; }""",
         colours["base"],
     )
     assert colours["text"] == probe, colours
@@ -294,7 +296,8 @@ def test_many_labs_of_every_preset_on_one_page(lab):
         """presets => {
         const host = document.querySelector('article');
         for (const p of presets) for (const c of ['', ' data-compact'])
-            host.insertAdjacentHTML('beforeend', `<div class="pdlab" data-preset="${p}"${c}></div>`);
+            host.insertAdjacentHTML('beforeend',
+                `<div class="pdlab" data-preset="${p}"${c}></div>`);
         window.pdlab.init();
     }""",
         PRESETS,
@@ -356,7 +359,9 @@ def test_many_labs_of_every_preset_on_one_page(lab):
     # data-* attributes set a lab's starting values
     page.evaluate("""() => {
         document.querySelector('article').insertAdjacentHTML('beforeend',
-            '<div class="pdlab" id="custom" data-preset="stability" data-method="explicit_euler" data-k="9" data-b="0.6">');
+            '<div class="pdlab" id="custom" data-preset="stability" '
+            + 'data-method="explicit_euler" data-k="9" data-b="0.6">');
+
         window.pdlab.init();
     }""")
     custom = page.locator("#custom")

@@ -30,12 +30,14 @@ def test_page_reads_cleanly_offline_with_typeset_math_and_described_figures(surv
     for raw in ("$$", "\\frac", "\\begin{", "\\dot", "\\sqrt", "\\varepsilon"):
         assert raw not in reading["prose"], f"untypeset TeX {raw!r} on {page}"
     assert reading["typeset"] >= reading["math"] and reading["merror"] == 0
-    assert reading["tooWide"] == [], f"display equations wider than the page on {page}: {reading['tooWide']}"
+    too_wide = reading["tooWide"]
+    assert too_wide == [], f"display equations wider than the page on {page}: {too_wide}"
     for img in reading["images"]:
         assert img["loaded"], f"{img['src']} did not load"
         alt = img["alt"].strip()
-        assert len(alt) >= 12 and not re.search(r"\.(png|svg|jpe?g)$", alt) and not alt.startswith("_"), \
-            f"{img['src']} on {page} has no meaningful alt text: {alt!r}"
+        meaningful = (len(alt) >= 12 and not re.search(r"\.(png|svg|jpe?g)$", alt)
+                      and not alt.startswith("_"))
+        assert meaningful, f"{img['src']} on {page} has no meaningful alt text: {alt!r}"
 
 
 @pytest.mark.parametrize("width", [390, 1280])
@@ -44,8 +46,12 @@ def test_no_page_scrolls_sideways(survey, page, width):
     """The page fits the viewport; what is wider (long formulas, outputs) scrolls in its own box."""
     found = survey(page, width=width).sideways
     assert found["scrollWidth"] <= found["page"], f"{page} scrolls sideways at {width} px: {found}"
-    assert found["sticking"] == [], f"{page} at {width} px: cut off at the right edge: {found['sticking']}"
-    assert found["unscrollable"] == [], f"{page} at {width} px: wide boxes that do not scroll: {found}"
+    sticking = found["sticking"]
+    assert sticking == [], f"{page} at {width} px: cut off at the right edge: {sticking}"
+    assert found["unscrollable"] == [], (
+        f"{page} at {width} px: wide boxes that do not scroll: {found}"
+    )
+
 
 
 def test_the_sideways_check_sees_wide_boxes(survey):
