@@ -2,10 +2,12 @@
 
 ``make pdf`` writes the PDF edition to ``_build/pdf/`` (beside the full site's ``_build/html``;
 a site built deeper in ``_build/``, as the public one is, finds it by looking upwards from its
-output folder). When that file is there at build time, it is copied into the site (``_downloads/``) and each page's
-download menu gains a link to it; when it is not, the site is built exactly as before, so the
-strict site build never depends on the PDF. A change in whether the PDF exists marks every page
-outdated, so an incremental build never leaves some pages with the link and some without.
+output folder). When that file is there at build time, it is copied into the site
+(``_downloads/``) and each page's download menu gains a link to it; when it is not, the site is
+built exactly as before, so the strict site build never depends on the PDF. A change in whether
+the PDF exists marks every page outdated, so an incremental build never leaves some pages with
+the link and some without.
+
 """
 
 from __future__ import annotations

@@ -22,10 +22,13 @@ def print_pdf(page: Path, out: Path) -> None:
         raise SystemExit(f"print_pdf: no page {page}: build it first (make pdf)")
     out.parent.mkdir(parents=True, exist_ok=True)
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox", "--disable-gpu"])
+        browser = pw.chromium.launch(executable_path=CHROMIUM,
+                                     args=["--no-sandbox", "--disable-gpu"])
         context = browser.new_context()
-        context.route("**/*", lambda r: r.continue_() if r.request.url.startswith(("file:", "data:", "blob:"))
+        local = ("file:", "data:", "blob:")
+        context.route("**/*", lambda r: r.continue_() if r.request.url.startswith(local)
                       else r.abort())
+
         tab = context.new_page()
         # the page holds every figure and animation of the course: on a busy machine it takes
         # longer than playwright's default 30 s to load

@@ -6,9 +6,11 @@ call. The alternative is what a user would write without the closed form: brentq
 ``math.exp`` and the bracket on which that function is monotone (from ``g = max(0, -v0 / e0)``,
 doubling the upper end until the sign changes). brentq runs on the first 20,000 requests (a
 million would take minutes); throughput is requests per second of each, the best of 5 timings for
-pdlib and of 3 for brentq within this one run (the machine may be shared). The residual of a solution is ``|e(T) - sign(e0) eps| / eps`` for the particle driven by
-the returned gains (``g = sqrt(k / m)``), evaluated in extended precision so that it measures
-the gains and not the evaluation.
+pdlib and of 3 for brentq within this one run (the machine may be shared). The residual of a
+solution is ``|e(T) - sign(e0) eps| / eps`` for the particle driven by the returned gains
+(``g = sqrt(k / m)``), evaluated in extended precision so that it measures the gains and not the
+evaluation.
+
 
 Targets: at least 500x brentq's throughput, at least 10 million solves per second, and a worst
 relative residual of at most 1e-12.
