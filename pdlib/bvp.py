@@ -366,7 +366,7 @@ def setpoint(g, x0, v0, x_d, T):
 
 
 def _exponent_and_state(g, x0, v0, x_d, T):
-    """Validate the exponent, the start and the target of a critically damped motion; ``u = g T``."""
+    """Validate the exponent, start and target of a critically damped motion; ``u = g T``."""
     g = _validate.positive("g", g)
     x0, v0, x_d = (_validate.real_array(n, v) for n, v in (("x0", x0), ("v0", v0), ("x_d", x_d)))
     T = _validate.positive("T", T)
@@ -476,7 +476,8 @@ def _velocity_miss(log_u, x0, v0, x_d, v_d, T):
 
 
 def arrival_gains_with_velocity(x0, v0, x_d, v_d, T, m=1.0, *, solution="stiff"):
-    """Critically damped gains and setpoint that put the particle at ``x_d`` with velocity ``v_d`` at ``T``.
+    """Critically damped gains and setpoint reaching ``x_d`` with velocity ``v_d`` at ``T``.
+
 
     For a trial exponent ``g`` the position condition ``x(T) = x_d`` fixes the setpoint in
     closed form (:func:`setpoint`), leaving the one equation ``end_velocity(g) = v_d``. It is

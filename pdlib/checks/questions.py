@@ -184,12 +184,14 @@ class Question:
     def form(self) -> str:
         """What an answer looks like, for messages."""
         if self.kind == "choice":
-            return f"the letter of one option, as a string: one of {', '.join(map(repr, self.options))}"
+            options = ", ".join(map(repr, self.options))
+            return f"the letter of one option, as a string: one of {options}"
         return "a number" + (f", in {self.unit}" if self.unit else "")
 
     def tolerance(self) -> str:
         """How a number is compared, for messages."""
-        return f"to within relative {self.rtol:g}" + (f", absolute {self.atol:g}" if self.atol else "")
+        absolute = f", absolute {self.atol:g}" if self.atol else ""
+        return f"to within relative {self.rtol:g}" + absolute
 
     def judge(self, value) -> Verdict:
         """The verdict on ``value``, the answer as plain data (see the module docstring).
@@ -206,8 +208,9 @@ class Question:
         """
         head = f"✘ {self.id} is not right yet."
         if value is None:
-            return Verdict("not attempted", f"… {self.id}: not attempted yet. Replace None with your "
-                                            f"answer ({self.form()}), then run this cell again.")
+            return Verdict("not attempted",
+                           f"… {self.id}: not attempted yet. Replace None with your "
+                           f"answer ({self.form()}), then run this cell again.")
         if isinstance(value, transfer.Refused):
             return Verdict("failed", f"{head}\nYour answer is an instance of {value.type_name}, "
                                      f"which is not plain data: give {self.form()}.")
@@ -222,8 +225,8 @@ class Question:
         text = value.strip().strip("()").strip().casefold()
         option = next((o for o in self.options if o.casefold() == text), None)
         if option is None:
-            return Verdict("failed", f"{head}\n{value!r} is not an option of {self.id}: the options are "
-                                     f"{', '.join(map(repr, self.options))}.")
+            return Verdict("failed", f"{head}\n{value!r} is not an option of {self.id}: "
+                                     f"the options are {', '.join(map(repr, self.options))}.")
         digest = key(self.id, option)
         if digest == self.key:
             return Verdict("passed", f"✔ {self.id}: ({option}) is right.")
@@ -234,8 +237,8 @@ class Question:
         if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
             value = value[()].item()
         if type(value) is str:
-            return Verdict("failed", f"{head}\nThe answer must be {self.form()}, not a string: write "
-                                     f"it without quotes (got {_shown(value)}).")
+            return Verdict("failed", f"{head}\nThe answer must be {self.form()}, not a string: "
+                                     f"write it without quotes (got {_shown(value)}).")
         if type(value) is complex:
             return Verdict("failed", f"{head}\nThe answer must be a real number; got the complex "
                                      f"value {_shown(value)}.")
@@ -246,10 +249,12 @@ class Question:
             return Verdict("failed", f"{head}\nYour answer {value!r} is not finite.")
         value = float(value)
         if self._within(value, self.expected()):
-            return Verdict("passed", f"✔ {self.id}: right ({value:g}, compared {self.tolerance()}).")
+            return Verdict("passed",
+                           f"✔ {self.id}: right ({value:g}, compared {self.tolerance()}).")
         hint = next((h.hint for h in self.hints if self._within(value, h.resolve())), None)
-        return Verdict("failed", f"{head}\nYour answer {value:g} is not the expected value (compared "
-                                 f"{self.tolerance()})." + (f"\nHint: {hint}" if hint else ""))
+        return Verdict("failed", f"{head}\nYour answer {value:g} is not the expected value "
+                                 f"(compared {self.tolerance()})."
+                                 + (f"\nHint: {hint}" if hint else ""))
 
     def _within(self, value: float, expected: float) -> bool:
         return abs(value - expected) <= self.atol + self.rtol * abs(expected)
@@ -310,7 +315,8 @@ def number(question_id: str, value) -> None:
 
 
 def questions_of(notebook: str) -> list[str]:
-    """The ids of an exercise notebook's questions (by its stem), in the order of :data:`QUESTIONS`."""
+    """The ids of an exercise notebook's questions (by its stem), in :data:`QUESTIONS` order."""
+
     return [qid for qid, q in QUESTIONS.items() if notebook and q.notebook == notebook]
 
 
