@@ -4,7 +4,10 @@ The particle of :mod:`pdlib.model` (with no desired velocity) approaches its tar
 as :math:`t \\to \\infty`, so "arrival" has to be given a tolerance. :func:`time_to_within` returns
 the *settling time*
 
-.. math:: T_\\varepsilon = \\inf\\{\\,t \\ge 0 : |x(s) - x_d| \\le \\varepsilon \\text{ for all } s \\ge t\\,\\},
+.. math::
+
+   T_\\varepsilon = \\inf\\{\\,t \\ge 0 : |x(s) - x_d| \\le \\varepsilon
+   \\text{ for all } s \\ge t\\,\\},
 
 the moment after which the particle never again leaves the band of half-width
 :math:`\\varepsilon` around the target. It is computed exactly, not by sampling:
@@ -179,8 +182,9 @@ def _decaying(eps, e0, v0, m, k, b):
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         y = rate * r  # NaN for 0 * inf (critical damping, den = 0): no velocity zero, as wanted
         # r * atanh(y) / y and r * atan(y) / y, written so that y -> 0 (critical damping) is exact
-        ratio_h = np.where(y == 0, 1.0, np.arctanh(np.clip(y, -1.0, 1.0)) / np.where(y == 0, 1.0, y))
-        ratio_t = np.where(y == 0, 1.0, np.arctan(y) / np.where(y == 0, 1.0, y))
+        y_or_1 = np.where(y == 0, 1.0, y)
+        ratio_h = np.where(y == 0, 1.0, np.arctanh(np.clip(y, -1.0, 1.0)) / y_or_1)
+        ratio_t = np.where(y == 0, 1.0, np.arctan(y) / y_or_1)
         # over/critical: one velocity zero at t1 > 0 iff 0 < r and delta r < 1
         has_t1 = ~under & (r > 0) & (y < 1.0) & np.isfinite(r)
         t1 = np.where(has_t1, r * ratio_h, np.inf)
@@ -270,9 +274,10 @@ def crossing_time(x0, v0, m, k, b, x_d=0.0):
       :math:`m w + b a < 0`, at :math:`t = -(m/b) \\ln(1 + b a / (m w))` (:math:`-a / w` with
       no damper either).
 
-    Here :math:`\\sigma = -b/(2m)` and :math:`\\delta = \\sqrt{\\sigma^2 - k/m}`. As :func:`pdlib.regime`
-    does, damping within relative :data:`pdlib.model.CRITICAL_RTOL` of :math:`2\\sqrt{km}`
-    counts as critical. Vectorized: all arguments broadcast together.
+    Here :math:`\\sigma = -b/(2m)` and :math:`\\delta = \\sqrt{\\sigma^2 - k/m}`. As
+    :func:`pdlib.regime` does, damping within relative :data:`pdlib.model.CRITICAL_RTOL` of
+    :math:`2\\sqrt{km}` counts as critical. Vectorized: all arguments broadcast together.
+
 
     Parameters
     ----------
