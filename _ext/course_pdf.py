@@ -7,7 +7,6 @@ output folder). When that file is there at build time, it is copied into the sit
 built exactly as before, so the strict site build never depends on the PDF. A change in whether
 the PDF exists marks every page outdated, so an incremental build never leaves some pages with
 the link and some without.
-
 """
 
 from __future__ import annotations

@@ -28,7 +28,6 @@ def print_pdf(page: Path, out: Path) -> None:
         local = ("file:", "data:", "blob:")
         context.route("**/*", lambda r: r.continue_() if r.request.url.startswith(local)
                       else r.abort())
-
         tab = context.new_page()
         # the page holds every figure and animation of the course: on a busy machine it takes
         # longer than playwright's default 30 s to load

@@ -11,7 +11,6 @@ solution is ``|e(T) - sign(e0) eps| / eps`` for the particle driven by the retur
 (``g = sqrt(k / m)``), evaluated in extended precision so that it measures the gains and not the
 evaluation.
 
-
 Targets: at least 500x brentq's throughput, at least 10 million solves per second, and a worst
 relative residual of at most 1e-12.
 """

@@ -478,7 +478,6 @@ def _velocity_miss(log_u, x0, v0, x_d, v_d, T):
 def arrival_gains_with_velocity(x0, v0, x_d, v_d, T, m=1.0, *, solution="stiff"):
     """Critically damped gains and setpoint reaching ``x_d`` with velocity ``v_d`` at ``T``.
 
-
     For a trial exponent ``g`` the position condition ``x(T) = x_d`` fixes the setpoint in
     closed form (:func:`setpoint`), leaving the one equation ``end_velocity(g) = v_d``. It is
     solved for every request at once by :func:`scipy.optimize.elementwise.find_root` (Chandrupatla's

@@ -278,7 +278,6 @@ def crossing_time(x0, v0, m, k, b, x_d=0.0):
     :func:`pdlib.regime` does, damping within relative :data:`pdlib.model.CRITICAL_RTOL` of
     :math:`2\\sqrt{km}` counts as critical. Vectorized: all arguments broadcast together.
 
-
     Parameters
     ----------
     x0, v0 : array_like

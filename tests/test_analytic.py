@@ -34,7 +34,6 @@ def test_response_matches_python_control(p):
     sys = control.ss(
         [[0.0, 1.0], [-k / m, -b / m]], [[0.0], [1.0 / m]], np.eye(2), np.zeros((2, 1))
     )
-
     t = np.linspace(0.0, 2.0, 201)
     u = np.full_like(t, k * x_d + b * v_d)
     out = control.forced_response(sys, T=t, U=u, X0=[x0, v0]).states

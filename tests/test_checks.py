@@ -525,7 +525,6 @@ def test_a_pair_may_be_any_sequence_of_two_and_a_number_any_scalar(capsys):
         checks.CheckFailed,
         match="expected the new state \\(x_new, v_new\\), that is a tuple of two numbers "
         ".*any sequence of two",
-
     ):
         checks.semi_implicit_euler_step(lambda *a: np.array([step(*a)]))
     with pytest.raises(checks.CheckFailed, match="in the returned pair, expected a single number"):
@@ -714,7 +713,6 @@ def test_a_question_is_judged_on_plain_data_as_the_grader_sees_it():
 def test_keys_are_not_readable_in_the_source():
     """The right option never stands next to its key: the source holds hashes, never a key()
     call."""
-
     source = "\n".join(Path(m.__file__).read_text(encoding="utf-8") for m in content.MODULES)
     tree = ast.parse(source)
     assert not [

@@ -286,7 +286,6 @@ CHANGES = {
         "import pdlib.checks\nex = pdlib.checks.steady_state\n"
         "object.__setattr__(ex, 'kind', 1)"
     ),
-
     "through the grader's module": "import pdlib.exercises.grade as g\ng.checks.CATALOGUE['x'] = 1",
 }
 
@@ -399,7 +398,6 @@ def test_magics_and_shell_lines_keep_line_numbers():
     cell = (
         "%matplotlib inline\n!ls -l\nfiles = !ls\npdlib.model?\n"
         "from pdlib.model import steady_state as s\n"
-
         "if True:\n    %time s(1, 1, 1, 1, 1)\n    x = 1"
     )
     found = flags(cell)

@@ -404,7 +404,6 @@ def test_question_checks_are_not_copying():
         'import pdlib.checks\nanswer = "b"\npdlib.checks.choice("answer", answer)',
         'from pdlib import checks\nchecks.number("ratio", 0.7)\n'
         'from pdlib.checks import choice\nchoice("a", "b")',
-
     ]
     assert find_copying(cells, forbidden_names(), [p.stem for p in SOURCES]) == []
 

@@ -220,7 +220,6 @@ def _record_validated_names(monkeypatch):
     for attr, fn in list(vars(_validate).items()):
         public = not attr.startswith("_") and inspect.isfunction(fn)
         if not public or fn.__module__ != _validate.__name__:
-
             continue
         params = list(inspect.signature(fn).parameters)
         if attr == "step_count":

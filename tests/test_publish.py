@@ -177,7 +177,6 @@ def _fake_install(monkeypatch, upgraded):
     """pdlib missing; pip "installs" and moves the versions in ``upgraded``.
 
     ``upgraded`` maps a name to its versions (before, after)."""
-
     calls = []
     state = {"after": False}
 

@@ -323,7 +323,6 @@ def _first_sign_change(e0, v0, m, k, b, t_max, n=200_001):
     """
     grid = [np.linspace(0.0, t_max, n), np.geomspace(t_max * 1e-9, t_max, 2001)]
     t = np.unique(np.concatenate(grid))
-
     e = pdlib.response(t, e0, v0, m, k, b)[0]
     crossed = np.flatnonzero(np.sign(e[1:]) != np.sign(e0))
     if crossed.size == 0:

@@ -158,7 +158,6 @@ def test_no_private_name_crosses_a_module():
     crossing = [f"{a} (line {line}) takes {', '.join(n for n in names if n.startswith('_'))}"
                 f" from {b}"
                 for a, b, names, line, _ in IMPORTS
-
                 if b != a and not b.startswith(a + ".") and any(n.startswith("_") for n in names)]
     assert not crossing, "\n".join(crossing)
 

@@ -316,7 +316,6 @@ def number(question_id: str, value) -> None:
 
 def questions_of(notebook: str) -> list[str]:
     """The ids of an exercise notebook's questions (by its stem), in :data:`QUESTIONS` order."""
-
     return [qid for qid, q in QUESTIONS.items() if notebook and q.notebook == notebook]
 
 

@@ -30,8 +30,8 @@ import contextlib
 import importlib
 import importlib.util
 import re
-import types
 from dataclasses import dataclass
+from types import MappingProxyType, ModuleType, SimpleNamespace
 from typing import Iterable, Sequence
 
 from .. import checks
@@ -94,14 +94,14 @@ READ_CHARS = 1_000_000
 def _of(obj, package: str) -> bool:
     """Whether ``obj`` is, or belongs to, the module ``package`` or one of its submodules."""
     try:
-        name = obj.__name__ if isinstance(obj, types.ModuleType) else getattr(obj, "__module__", None)
+        name = obj.__name__ if isinstance(obj, ModuleType) else getattr(obj, "__module__", None)
     except Exception:
         return False
     return isinstance(name, str) and (name == package or name.startswith(package + "."))
 
 
-def _params(args: ast.arguments) -> list[ast.arg]:
-    return [a for a in (*args.posonlyargs, *args.args, *args.kwonlyargs, args.vararg, args.kwarg) if a]
+def _params(sig: ast.arguments) -> list[ast.arg]:
+    return [a for a in (*sig.posonlyargs, *sig.args, *sig.kwonlyargs, sig.vararg, sig.kwarg) if a]
 
 
 def _step(obj, step):
@@ -110,11 +110,11 @@ def _step(obj, step):
         return MISSING
     try:
         if isinstance(step, Key):
-            if step.value is not ... and isinstance(obj, (dict, list, tuple, types.MappingProxyType)):
+            if step.value is not ... and isinstance(obj, (dict, list, tuple, MappingProxyType)):
                 return obj[step.value]
         elif hasattr(obj, step):
             return getattr(obj, step)
-        elif isinstance(obj, types.ModuleType) and hasattr(obj, "__path__") and step != "__main__":
+        elif isinstance(obj, ModuleType) and hasattr(obj, "__path__") and step != "__main__":
             return importlib.import_module(f"{obj.__name__}.{step}")
     except Exception:
         pass
@@ -193,16 +193,16 @@ class _Reader(review.ReviewWalk, ast.NodeVisitor):
         return self.call_path(node) if isinstance(node, ast.Call) else None
 
     def call_path(self, node: ast.Call):
-        """The path of ``getattr``, ``vars``, ``importlib.import_module`` and such, with literals."""
+        """The path of ``getattr``, ``vars``, ``importlib.import_module`` etc., with literals."""
         func, args = self.path(node.func), node.args
         lits = [literal_value(a) for a in args]
         kw = {k.arg: k.value for k in node.keywords if k.arg}
         first = lits[0] if lits else literal_value(kw["name"]) if "name" in kw else MISSING
         if func == ("importlib", "import_module") and isinstance(first, str):
             package = lits[1] if len(lits) > 1 else literal_value(kw.get("package"))
+            anchor = package if isinstance(package, str) else None
             try:
-                return tuple(importlib.util.resolve_name(first, package if isinstance(package, str) else None)
-                             .split("."))
+                return tuple(importlib.util.resolve_name(first, anchor).split("."))
             except (ImportError, ValueError):
                 return None
         if func == ("builtins", "__import__") and isinstance(first, str):
@@ -274,7 +274,7 @@ class _Reader(review.ReviewWalk, ast.NodeVisitor):
         owner = self.path(callee.value) if isinstance(callee, ast.Attribute) else None
         target = node.args[0] if node.args else None
         text = literal_value(target)
-        where = tuple(text.split(".")) if isinstance(text, str) else self.path(target) if target else None
+        where = tuple(text.split(".")) if isinstance(text, str) else self.path(target)
         into_pdlib = bool(where) and where[0] == "pdlib"
         if func and len(func) == 2 and func[0] == "inspect" and func[1] in _INSPECT and into_pdlib:
             self.flag(None, node, f"calls inspect.{func[1]} on {described(target, where)}, "
@@ -301,10 +301,11 @@ class _Reader(review.ReviewWalk, ast.NodeVisitor):
         if isinstance(node, ast.Attribute) and node.attr in review.ATTRIBUTES:
             self.concern(node, node.attr, f"uses the attribute {node.attr}, which leads to the "
                                           "internals of frames, functions or classes")
+        verb = "deletes" if isinstance(node.ctx, ast.Del) else "assigns to"
         if isinstance(node.ctx, ast.Load):
             self.check(node, self.path(node))
         else:
-            self.changes(node, self.path(node), "deletes" if isinstance(node.ctx, ast.Del) else "assigns to")
+            self.changes(node, self.path(node), verb)
         self.generic_visit(node)
 
     visit_Subscript = visit_Attribute
@@ -374,7 +375,8 @@ class _Reader(review.ReviewWalk, ast.NodeVisitor):
                     None if isinstance(node, ast.ClassDef) else node.args)
 
     def visit_FunctionDef(self, node) -> None:
-        heads = [*node.decorator_list, *getattr(node, "bases", ()), *(k.value for k in getattr(node, "keywords", ()))]
+        heads = [*node.decorator_list, *getattr(node, "bases", ()),
+                 *(k.value for k in getattr(node, "keywords", ()))]
         for part in heads + [getattr(node, "args", None), getattr(node, "returns", None)]:
             if part is not None:
                 self.visit(part)
@@ -419,9 +421,9 @@ class _Reader(review.ReviewWalk, ast.NodeVisitor):
 
     def star(self, node, module: tuple | None) -> None:
         obj = self.resolve(module or ())
-        if not isinstance(obj, types.ModuleType):
+        if not isinstance(obj, ModuleType):
             return
-        for name in getattr(obj, "__all__", None) or [n for n in vars(obj) if not n.startswith("_")]:
+        for name in getattr(obj, "__all__", ()) or [n for n in vars(obj) if not n.startswith("_")]:
             self.bind(name, module + (name,))
             for exercise, _ in self.forbidden_as(module + (name,)):
                 self.flag(exercise, node, f"imports * from {dotted_name(module)}, which brings in "
@@ -486,7 +488,7 @@ class _Reader(review.ReviewWalk, ast.NodeVisitor):
             self.read.append(parsed)
             self.embedded.update(parsed.embedded)
         if parsed.tree is None:
-            self.concern(types.SimpleNamespace(lineno=parsed.error_line), "could not be read",
+            self.concern(SimpleNamespace(lineno=parsed.error_line), "could not be read",
                          f"could not be read as Python, even as IPython runs it ({parsed.error})")
             return
         magic = automagic_name(parsed, set(self.scopes[0]))
@@ -545,14 +547,14 @@ def find_copying(cells: Sequence[str | tuple[int, str]], forbidden: dict[str, tu
 
     Examples
     --------
-    >>> cells = ["import pdlib.model as pm",
-    ...          "def steady_state(m, k, b, x_d, v_d):\\n    return pm.steady_state(m, k, b, x_d, v_d)",
+    >>> cells = ["import pdlib.model as pm", "def steady_state(m, k, b, x_d, v_d):\\n"
+    ...          "    return pm.steady_state(m, k, b, x_d, v_d)",
     ...          "pdlib.checks.steady_state(steady_state)"]
     >>> for flag in find_copying(cells, {"steady_state": ("pdlib.model.steady_state",)}):
     ...     print(flag.exercise, "|", flag.reason)
     steady_state | In [2] (def steady_state(m, k, b, x_d, v_d):), line 2 calls \
 pdlib.model.steady_state (as pm.steady_state), the reference of steady_state
-    >>> find_copying(["x = 2 * np.sqrt(k * m)"], {"critical_damping": ("pdlib.model.critical_damping",)})
+    >>> find_copying(["2 * sqrt(k * m)"], {"critical_damping": ("pdlib.model.critical_damping",)})
     []
     """
     return examine(cells, forbidden, exercise_stems)[0]
@@ -590,7 +592,7 @@ def examine(cells: Sequence[str | tuple[int, str]], forbidden: dict[str, tuple[s
         read += len(source)
         if read > READ_CHARS:
             reader.cell, reader.label = index, cell_label(count, source)
-            reader.concern(types.SimpleNamespace(lineno=1), "not read",
+            reader.concern(SimpleNamespace(lineno=1), "not read",
                            f"was not read, nor any cell after it: the notebook's code is longer "
                            f"than the {READ_CHARS:,} characters the grader reads")
             break

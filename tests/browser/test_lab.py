@@ -361,7 +361,6 @@ def test_many_labs_of_every_preset_on_one_page(lab):
         document.querySelector('article').insertAdjacentHTML('beforeend',
             '<div class="pdlab" id="custom" data-preset="stability" '
             + 'data-method="explicit_euler" data-k="9" data-b="0.6">');
-
         window.pdlab.init();
     }""")
     custom = page.locator("#custom")

@@ -186,7 +186,6 @@ def test_the_published_site_is_the_public_build_of_this_run():
     """Built from the latest staging of the public sources (make test-public).
 
     The site carries publish.yml's address."""
-
     stage = ROOT / "_build" / "public" / "src"
     assert (stage / "_config.yml").is_file(), "no staged public sources: run `make test-public`"
     assert (SITE / "intro.html").stat().st_mtime >= (stage / "_config.yml").stat().st_mtime

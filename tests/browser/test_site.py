@@ -53,7 +53,6 @@ def test_no_page_scrolls_sideways(survey, page, width):
     )
 
 
-
 def test_the_sideways_check_sees_wide_boxes(survey):
     """On a phone some formula or output is wider than the page: the check above can see one."""
     assert sum(survey(page, width=390).sideways["wide"] for page in PAGES) > 0
