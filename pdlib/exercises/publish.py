@@ -46,12 +46,14 @@ from .student import BEGIN, write_student_versions
 SETTINGS_FILE = "publish.yml"
 #: Where ``make book SOLUTIONS=0`` puts the public site, relative to the book: what is published.
 PUBLIC_SITE = Path("_build") / "public" / "html"
-#: Folders of the book whose notebooks are published as they are (the exercises as student versions).
+#: Folders of the book whose notebooks are published as they are (the exercises go out as
+#: student versions).
 NOTEBOOK_FOLDERS = ("chapters", "appendix")
 #: The package data the wheel must carry (pyproject's ``package-data``).
 PACKAGE_DATA = ("pdlib/figures/pdlib.mplstyle",)
 #: First line of the install cell: what it does, in one line (and how it is recognised).
-INSTALL_LINE = "# Installs pdlib from the course's wheel where it is missing (Colab, Binder); elsewhere does nothing."
+INSTALL_LINE = ("# Installs pdlib from the course's wheel where it is missing (Colab, Binder); "
+                "elsewhere does nothing.")
 INSTALL_CELL_ID = "install-pdlib"
 _REPOSITORY = re.compile(r"^https://github\.com/([A-Za-z0-9_.-]+)/([A-Za-z0-9_.-]+)$")
 _BRANCH = re.compile(r"^[A-Za-z0-9._/-]+$")
@@ -170,14 +172,14 @@ def wheel_url(settings: Settings, version: str) -> str:
 
 
 def book_config(settings: Settings) -> dict:
-    """The ``_config.yml`` entries that come from the settings: ``repository`` and ``html.baseurl``."""
+    """The ``_config.yml`` entries taken from the settings (``repository``, ``html.baseurl``)."""
     return {"repository": {"url": settings.repository, "branch": settings.branch,
                            "path_to_book": "notebooks"},
             "html": {"baseurl": settings.site_url + "/"}}
 
 
 def apply_settings(config: dict, settings: Settings) -> dict:
-    """``config`` (a parsed ``_config.yml``, changed in place) with :func:`book_config` written in."""
+    """``config`` (a parsed ``_config.yml``, changed in place) with :func:`book_config` in it."""
     entries = book_config(settings)
     config["repository"] = entries["repository"]
     config.setdefault("html", {}).update(entries["html"])
@@ -185,7 +187,7 @@ def apply_settings(config: dict, settings: Settings) -> dict:
 
 
 def install_cell(url: str) -> nbformat.NotebookNode:
-    """The first cell of a published notebook: installs pdlib from ``url`` if ``import pdlib`` fails.
+    """The first cell of a published notebook: installs pdlib from ``url`` where it is missing.
 
     Where pdlib imports, the cell does nothing (no pip call). Otherwise it installs the wheel,
     which also upgrades numpy, scipy, ... to the minimum versions pdlib declares; if pip
@@ -199,8 +201,10 @@ def install_cell(url: str) -> nbformat.NotebookNode:
     (True, ['remove-cell'])
     """
     if not isinstance(url, str) or not re.match(r"^(https?|file)://\S+\.whl$", url):
-        raise ValueError(f"url must be an http(s):// or file:// address of a .whl file, got {url!r}")
-    cell = nbformat.v4.new_code_cell(INSTALL_LINE + "\n" + _INSTALL_BODY.replace("WHEEL_URL", repr(url)).rstrip("\n"))
+        raise ValueError(
+            f"url must be an http(s):// or file:// address of a .whl file, got {url!r}")
+    body = _INSTALL_BODY.replace("WHEEL_URL", repr(url)).rstrip("\n")
+    cell = nbformat.v4.new_code_cell(INSTALL_LINE + "\n" + body)
     cell.id = INSTALL_CELL_ID
     cell.metadata["tags"] = ["remove-cell"]
     return cell
@@ -215,7 +219,8 @@ def with_install_cell(nb: nbformat.NotebookNode, url: str) -> nbformat.NotebookN
 
 def is_install_cell(cell) -> bool:
     """Whether ``cell`` is an install cell of :func:`install_cell`."""
-    return cell.get("cell_type") == "code" and "".join(cell.get("source", "")).startswith(INSTALL_LINE)
+    source = "".join(cell.get("source", ""))
+    return cell.get("cell_type") == "code" and source.startswith(INSTALL_LINE)
 
 
 def student_options(folder) -> dict:
@@ -269,8 +274,10 @@ def requirements(root) -> list[str]:
 
 def _check_site(site: Path) -> None:
     if not (site / "index.html").is_file():
-        raise ValueError(f"no built site in {site}: build the public one with `make book SOLUTIONS=0`")
-    shown = next((p for p in sorted(site.rglob("*.html")) if BEGIN in p.read_text(errors="replace")), None)
+        raise ValueError(
+            f"no built site in {site}: build the public one with `make book SOLUTIONS=0`")
+    pages = sorted(site.rglob("*.html"))
+    shown = next((p for p in pages if BEGIN in p.read_text(errors="replace")), None)
     if shown is not None:
         raise ValueError(f"{site} shows solutions ({shown.relative_to(site)}): it is the full "
                          f"site; publish the public one (`make book SOLUTIONS=0`)")
@@ -284,7 +291,7 @@ def publish(root, destination, site) -> Path:
     shows solutions is refused. Everything is written beside ``destination`` first and moved
     into place at the end, so a failure leaves the previous folder as it was.
     """
-    root, destination, site = Path(root).resolve(), Path(destination).resolve(), Path(site).resolve()
+    root, destination, site = (Path(p).resolve() for p in (root, destination, site))
     if destination == root or destination in root.parents or (
             root in destination.parents and destination.parts[len(root.parts)] != "_build"):
         raise ValueError(f"destination must be outside the book's sources (or under _build/), "
@@ -300,7 +307,8 @@ def publish(root, destination, site) -> Path:
             nb = with_install_cell(nbformat.read(path, as_version=4), url)
             (work / "notebooks" / folder).mkdir(parents=True, exist_ok=True)
             nbformat.write(nb, work / "notebooks" / folder / path.name)
-    write_student_versions(root / "exercises", work / "notebooks" / "exercises", **student_options(root))
+    write_student_versions(root / "exercises", work / "notebooks" / "exercises",
+                           **student_options(root))
     write_template(work / "notebooks" / "exercises", work / "classroom", url)
     wheel = build_wheel(root, work / "wheels")
     (work / "requirements.txt").write_text(
@@ -308,7 +316,8 @@ def publish(root, destination, site) -> Path:
         + "\n".join(requirements(root)) + "\n")
     (work / "runtime.txt").write_text("python-3.11\n")
     post_build = work / "postBuild"
-    post_build.write_text(f"#!/bin/bash\nset -euo pipefail\npip install --no-deps wheels/{wheel.name}\n")
+    post_build.write_text(
+        f"#!/bin/bash\nset -euo pipefail\npip install --no-deps wheels/{wheel.name}\n")
     post_build.chmod(0o755)
     (work / "README.md").write_text(
         f"# Published course\n\nWritten by `make publish`; do not edit by hand. The site: "
