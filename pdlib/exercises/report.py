@@ -363,7 +363,8 @@ def table(report: Report) -> str:
               for s in best}
     width = max([len("student")] + [len(s) for s in labels.values()])
     cols = [max(len(n), 5) for n in names]
-    head = f"{'student':<{width}}  {'points':>9}" + "".join(f"  {n:<{c}}" for n, c in zip(names, cols))
+    head = f"{'student':<{width}}  {'points':>9}" + "".join(
+        f"  {n:<{c}}" for n, c in zip(names, cols))
     lines = [head, "-" * len(head)]
     for student, exercises in best.items():
         total = students[student]
@@ -372,16 +373,18 @@ def table(report: Report) -> str:
             ex = exercises.get(name)
             text = f"{SYMBOLS.get(ex.status, '?')} {ex.points}" if ex else ""
             cells += f"  {text:<{c}}"
-        lines.append(f"{labels[student]:<{width}}  {str(total['points']) + '/' + str(total['max_points']):>9}{cells}")
+        points = str(total["points"]) + "/" + str(total["max_points"])
+        lines.append(f"{labels[student]:<{width}}  {points:>9}{cells}")
     root = Path(report.root)
     trouble = [nb for nb in report.notebooks if nb.status != "completed"]
     if trouble:
         lines += ["", "Notebooks that did not run to the end:"]
-        lines += [f"  {_relative(nb.path, root)}: {nb.status}" + (f" ({nb.note})" if nb.note else "")
-                  for nb in trouble]
+        lines += [f"  {_relative(nb.path, root)}: {nb.status}"
+                  + (f" ({nb.note})" if nb.note else "") for nb in trouble]
     flagged = report.flagged()
     if flagged:
-        lines += ["", f"Flagged as copied ({len(flagged)}; 0 points until an instructor overrides them):"]
+        lines += ["", f"Flagged as copied ({len(flagged)}; "
+                      "0 points until an instructor overrides them):"]
         lines += [f"  {_relative(f['path'], root)} [{f['student']}] {f['exercise']}: {f['reason']}"
                   for f in flagged]
     several = {}
@@ -428,7 +431,8 @@ def _relative(path: str, root: Path) -> str:
 
 def write_json(report: Report, path) -> None:
     """Write the JSON report to ``path`` (see :meth:`Report.to_dict`)."""
-    Path(path).write_text(json.dumps(report.to_dict(), indent=2, ensure_ascii=False), encoding="utf-8")
+    Path(path).write_text(json.dumps(report.to_dict(), indent=2, ensure_ascii=False),
+                          encoding="utf-8")
 
 
 def write_junit(report: Report, path) -> None:
@@ -481,7 +485,8 @@ def feedback_header(nb: NotebookResult) -> str:
     """
     esc = html.escape
     rows = "".join(
-        f"<tr><td><code>{esc(name)}</code></td><td>{esc(SYMBOLS.get(e.status, '?'))} {esc(e.status)}</td>"
+        f"<tr><td><code>{esc(name)}</code></td>"
+        f"<td>{esc(SYMBOLS.get(e.status, '?'))} {esc(e.status)}</td>"
         f"<td>{e.points}/{e.max_points}</td>"
         f"<td><pre>{esc(_cut(e.message, MESSAGE_CHARS))}</pre></td></tr>"
         for name, e in nb.items().items())
@@ -610,7 +615,8 @@ def write_feedback(report: Report, folder) -> list[Path]:
         target = folder / student
         target.mkdir(parents=True, exist_ok=True)
         try:
-            node = nbformat.reads(nb.executed, as_version=4) if nb.executed else nbformat.v4.new_notebook()
+            node = (nbformat.reads(nb.executed, as_version=4) if nb.executed
+                    else nbformat.v4.new_notebook())
         except Exception:  # the executed notebook is the submission's own work: not trusted
             node = nbformat.v4.new_notebook()
         if nb.executed:
@@ -651,7 +657,8 @@ def check_output_paths(files=(), folders=()) -> None:
         if path.is_dir():
             raise ValueError(f"cannot write the report {path}: it is a folder")
         if not path.parent.is_dir():
-            raise ValueError(f"cannot write the report {path}: the folder {path.parent} does not exist")
+            raise ValueError(
+                f"cannot write the report {path}: the folder {path.parent} does not exist")
         _try_write(path.parent, path)
         if path.exists():
             try:
