@@ -105,7 +105,9 @@ def test_degrees_for_radians_in_the_resting_angle():
 
     # The student's signature, as the exercise notebook writes it (l for the length).
     def pendulum_rest_angle(q_ref, kp, m, l, g):  # noqa: E741
-        f = lambda q: kp * (q_ref - q) - m * g * l * math.sin(q)  # noqa: E731
+        def f(q):
+            return kp * (q_ref - q) - m * g * l * math.sin(q)
+
         q = brentq(f, q_ref - m * g * l / kp - 1e-9, q_ref + m * g * l / kp + 1e-9, xtol=1e-15)
         return q * 180 / math.pi
 

@@ -3,13 +3,16 @@
 Each known wrong answer gets its own hint.
 """
 
+import ast
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from pdlib import checks
+from pdlib.checks import content, questions, transfer
 
 EXERCISES = list(checks.CATALOGUE.values())
 MISTAKES = [(ex, mk) for ex in EXERCISES for mk in ex.mistakes]
@@ -561,11 +564,6 @@ def test_a_wrong_long_answer_is_shown_abbreviated_with_its_worst_entry():
 
 
 # --- checked questions ---------------------------------------------------------------------------
-
-import ast  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-from pdlib.checks import content, questions, transfer  # noqa: E402
 
 QUESTIONS = list(checks.QUESTIONS.values())
 CHOICES = [q for q in QUESTIONS if q.kind == "choice"]

@@ -1,5 +1,6 @@
 """The exercise notebooks and their generated student versions."""
 
+import re
 from pathlib import Path
 
 import nbformat
@@ -8,6 +9,7 @@ import yaml
 
 from pdlib import checks
 from pdlib.exercises import BEGIN, END, STUB, MarkerError, strip_solutions, student_notebook
+from pdlib.exercises.copying import find_copying, forbidden_names
 from pdlib.exercises.grade import grade
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -291,10 +293,6 @@ def test_an_empty_site_address_counts_as_none(tmp_path):
 
 
 # --- checked questions ---------------------------------------------------------------------------
-
-import re  # noqa: E402
-
-from pdlib.exercises.copying import find_copying, forbidden_names  # noqa: E402
 
 
 def test_a_region_of_answers_becomes_none_at_the_marker_s_indentation():

@@ -223,9 +223,13 @@ def _record_validated_names(monkeypatch):
             continue
         params = list(inspect.signature(fn).parameters)
         if attr == "step_count":
-            label = lambda args, kw: "steps"  # noqa: E731
+
+            def label(args, kw):
+                return "steps"
         elif params and params[0] == "name":
-            label = lambda args, kw: args[0] if args else kw["name"]  # noqa: E731
+
+            def label(args, kw):
+                return args[0] if args else kw["name"]
         else:
             label = None
 

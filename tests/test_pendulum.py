@@ -10,9 +10,14 @@ from pdlib.arm import pendulum
 
 def test_computed_torque_gives_the_particle_error_dynamics():
     m, length, g, kp, kd = 1.5, 0.8, 9.81, 40.0, 9.0
-    q_ref = lambda t: 0.6 * np.sin(1.3 * t)  # noqa: E731
-    qd_ref = lambda t: 0.6 * 1.3 * np.cos(1.3 * t)  # noqa: E731
-    qdd_ref = lambda t: -0.6 * 1.3**2 * np.sin(1.3 * t)  # noqa: E731
+    def q_ref(t):
+        return 0.6 * np.sin(1.3 * t)
+
+    def qd_ref(t):
+        return 0.6 * 1.3 * np.cos(1.3 * t)
+
+    def qdd_ref(t):
+        return -0.6 * 1.3**2 * np.sin(1.3 * t)
 
     def rhs(t, y):
         q, qd = y
