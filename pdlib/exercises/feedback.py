@@ -29,7 +29,8 @@ def feedback_header(nb: NotebookResult) -> str:
     """
     esc = html.escape
     rows = "".join(
-        f"<tr><td><code>{esc(name)}</code></td><td>{esc(SYMBOLS.get(e.status, '?'))} {esc(e.status)}</td>"
+        f"<tr><td><code>{esc(name)}</code></td>"
+        f"<td>{esc(SYMBOLS.get(e.status, '?'))} {esc(e.status)}</td>"
         f"<td>{e.points}/{e.max_points}</td>"
         f"<td><pre>{esc(_cut(e.message, MESSAGE_CHARS))}</pre></td></tr>"
         for name, e in nb.items().items())
@@ -158,7 +159,8 @@ def write_feedback(report: Report, folder) -> list[Path]:
         target = folder / student
         target.mkdir(parents=True, exist_ok=True)
         try:
-            node = nbformat.reads(nb.executed, as_version=4) if nb.executed else nbformat.v4.new_notebook()
+            node = (nbformat.reads(nb.executed, as_version=4) if nb.executed
+                    else nbformat.v4.new_notebook())
         except Exception:  # the executed notebook is the submission's own work: not trusted
             node = nbformat.v4.new_notebook()
         if nb.executed:
