@@ -2,10 +2,12 @@
 
 A class of eight students is written as Canvas and Moodle would hand it over (late files, a
 resubmission, two assignments, a renamed file, a stray ``Untitled.ipynb`` and a broken file),
-as folders and as zips. What runs in a kernel is replaced by a stand-in that reads the verdict
-the fixture wrote into each notebook, so these tests check the intake, the grouping by student
-and copy, and the gradebooks, fast; the grading itself is tested in test_grader.py, and one real
-run of a Canvas zip (at the end) shows the intake feeding the real grader.
+as folders and as zips. The kernel (``run_notebook``) is replaced by a stand-in that answers
+as the verdict the fixture wrote into each notebook says (the reference functions, results off
+the mark, or the template's), and the grader's own reader and judge score those answers; so
+these tests check the intake, the grouping by student and copy, and the gradebooks, fast; the
+grading itself is tested in test_grader.py, and one real run of a Canvas zip (at the end)
+shows the intake feeding the real grader.
 """
 
 import csv
@@ -23,9 +25,10 @@ import nbformat
 import pytest
 from helpers import require_sandbox
 
-from pdlib import checks
+from pdlib import checks, protocol
+from pdlib.checks import questions
 from pdlib.exercises import grade as grading
-from pdlib.exercises import intake, student_notebook
+from pdlib.exercises import intake, kernel, student_notebook
 from pdlib.exercises.__main__ import main
 from pdlib.exercises.grade import grade, identify, items_of
 from pdlib.exercises.gradebooks import (
@@ -132,38 +135,71 @@ def write_download(base: Path, layout: str, as_zip: bool) -> Path:
     return path
 
 
-def fake_grade_submission(path, root, *, seed, timeout=120.0, limits=None, use_sandbox=True,
-                          mpl_cache=None, run_as=None):
-    """Stands in for :func:`pdlib.exercises.grade.grade_submission`: reads the fixture's verdict."""
-    start = time.perf_counter()
-    try:
-        nb = nbformat.reads(Path(path).read_text(encoding="utf-8"), as_version=4)
-    except Exception as exc:
-        return grading._not_graded(path, root, "unreadable", f"{type(exc).__name__}", start)
-    notebook, matched_by, student = identify(path, root, nb)
-    result = NotebookResult(str(path), student, notebook, matched_by, "completed")
-    if not notebook:
-        result.status = "unknown notebook"
-        return result
-    verdict = nb.metadata.get("test_verdict", "blank")
-    status = {"right": "passed", "wrong": "failed", "blank": "not attempted"}[verdict]
-    for name in items_of(notebook):
-        points = grading.item_points(name)
-        target = result.exercises if name in checks.CATALOGUE else result.questions
-        target[name] = ExerciseResult(status, f"{status} ({seed})",
-                                      points if status == "passed" else 0, points)
-    return result
+def _answers(verdict):
+    """The functions and answer values of a student whose work is ``verdict``.
+
+    Right: each check's reference function and each question's right answer. Wrong: the
+    reference's results and the right numbers off the mark, another option of a choice.
+    Blank: the template's ``NotImplementedError`` and ``None``.
+    """
+
+    def off(value):
+        if isinstance(value, (tuple, list)):
+            return type(value)(off(v) for v in value)
+        if isinstance(value, (bool, str)) or value is None:
+            return value
+        return value * 2 + 1
+
+    def wrong(reference):
+        return lambda *args: off(reference(*args))
+
+    def blank(*args):
+        raise NotImplementedError
+
+    funcs = {n: {"right": ex.reference, "wrong": wrong(ex.reference), "blank": blank}[verdict]
+             for n, ex in checks.CATALOGUE.items()}
+    values = {}
+    for qid, q in questions.QUESTIONS.items():
+        if verdict == "blank":
+            values[qid] = None
+        elif q.kind == "choice":
+            right = [o for o in q.options if questions.key(qid, o) == q.key]
+            values[qid] = (right if verdict == "right"
+                           else [o for o in q.options if o not in right])[0]
+        else:
+            values[qid] = q.expected() if verdict == "right" else 2 * q.expected() + 1
+    return funcs, values
+
+
+def fake_run_notebook(nb, cases, question_names, *, case_timeout=3.0, **kwargs):
+    """Stands in for :func:`pdlib.exercises.kernel.run_notebook`: the kernel's replies for the
+    fixture's verdict, computed here from the cases the grader drew and read by the grader's
+    own reader, so the grader's real judging scores them."""
+    funcs, values = _answers(nb.metadata.get("test_verdict", "blank"))
+    run = kernel.Run(executed=nbformat.writes(nb))
+    budget = protocol.Budget(protocol.SUBMISSION_ITEMS)
+    for name, encoded in cases.items():
+        request = protocol.cases_request("n-" + name, name, encoded, case_timeout)
+        args = [protocol.decode(c) for c in encoded]
+        rows = protocol.outcome_rows(protocol.run_cases(funcs[name], args, case_timeout))
+        content = {"nonce": "n-" + name, "tampered": [], "outcomes": rows}
+        kernel._read(run, name, content, request, budget)
+    request = protocol.values_request("n-values", question_names)
+    rows = {q: protocol.value_row(values, q) for q in question_names}
+    kernel._read(run, "values", {"nonce": "n-values", "tampered": [], "values": rows}, request,
+                 budget)
+    return run
 
 
 @pytest.fixture
 def standin(monkeypatch):
     calls = []
 
-    def run(path, root, **kw):
-        calls.append(Path(path).name)
-        return fake_grade_submission(path, root, **kw)
+    def run(nb, cases, question_names, **kw):
+        calls.append(nb.metadata.get("test_verdict"))
+        return fake_run_notebook(nb, cases, question_names, **kw)
 
-    monkeypatch.setattr(grading, "grade_submission", run)
+    monkeypatch.setattr(grading, "run_notebook", run)
     monkeypatch.setattr(grading.sandboxing, "prepare_matplotlib_cache", lambda folder: Path(folder))
     return calls
 
