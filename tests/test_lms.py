@@ -30,7 +30,7 @@ from pdlib.checks import questions
 from pdlib.exercises import grade as grading
 from pdlib.exercises import intake, kernel, student_notebook
 from pdlib.exercises.__main__ import main
-from pdlib.exercises.grade import grade, identify, items_of
+from pdlib.exercises.grade import grade, items_of
 from pdlib.exercises.gradebooks import (
     CANVAS_IDENTITY,
     MOODLE_HEADER,
@@ -40,7 +40,7 @@ from pdlib.exercises.gradebooks import (
     write_moodle,
 )
 from pdlib.exercises.overrides import apply_overrides, read_overrides
-from pdlib.exercises.report import ExerciseResult, NotebookResult, Report
+from pdlib.exercises.report import Report
 
 ROOT = Path(__file__).resolve().parents[1]
 DESIRED = "05_desired_velocity_exercises"
