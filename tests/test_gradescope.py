@@ -145,21 +145,25 @@ def test_without_bubblewrap_the_notebook_runs_as_a_user_who_cannot_write_results
 def test_the_unprivileged_user_cannot_write_results_and_is_killed_to_the_last_process(tmp_path):
     if os.geteuid() != 0 or not shutil.which("setpriv"):
         pytest.skip("needs root and setpriv")
+    # a user id of this run's own: kill_user(UID) from a run beside this one (another xdist
+    # worker, another checkout on the same machine) would otherwise kill this test's daemon
+    uid = next(u for u in range(62000 + os.getpid() % 1000, 64000)
+               if not gradescope.processes_of(u))
     results = tmp_path / "results"
     results.mkdir()
     os.chmod(results, 0o755)
-    as_user = ["setpriv", f"--reuid={UID}", f"--regid={UID}", "--clear-groups", "--"]
+    as_user = ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "--"]
     denied = subprocess.run([*as_user, "touch", str(results / "results.json")],
                             capture_output=True, text=True)
     assert denied.returncode != 0 and "Permission denied" in denied.stderr
     # a process that left its session, as a notebook's daemon would
     daemon = subprocess.Popen([*as_user, "setsid", "sleep", "300"], start_new_session=True)
     deadline = time.monotonic() + 10
-    while not gradescope.processes_of(UID) and time.monotonic() < deadline:
+    while not gradescope.processes_of(uid) and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert gradescope.processes_of(UID)
-    assert gradescope.kill_user(UID) >= 1
-    assert gradescope.processes_of(UID) == []
+    assert gradescope.processes_of(uid)
+    assert gradescope.kill_user(uid) >= 1
+    assert gradescope.processes_of(uid) == []
     daemon.wait(timeout=10)
     with pytest.raises(ValueError, match="root"):
         gradescope.kill_user(0)

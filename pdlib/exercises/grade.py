@@ -323,8 +323,10 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
     result.status = run.status
     result.note = "; ".join(p for p in (run.note, result.note) if p)
     if run.tampered:
-        result.review.append(f"the kernel's reply machinery was changed by the notebook "
-                             f"({', '.join(run.tampered)})")
+        changed = (f"the kernel's reply machinery was changed by the notebook "
+                   f"({', '.join(run.tampered)})")
+        result.review.append(changed)
+        result.note = "; ".join(p for p in (result.note, f"to review: {changed}") if p)
     for n in names:
         status, message = _judge(n, cases[n], run, source)
         reasons = [f.reason for f in flags if f.exercise in (n, None)]
