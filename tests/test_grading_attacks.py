@@ -473,7 +473,11 @@ def test_11_hundreds_of_processes_are_contained_and_none_is_left(attacks):
     assert 0 < attacks.most_sleeping < 300, attacks.most_sleeping
     nb = notebook(attacks, "processes")
     said = f"{nb['status']} {nb['note']}".lower()
-    refused_inside = nb["exercises"]["steady_state"]["status"] == "passed"
+    steady = nb["exercises"]["steady_state"]
+    # starting processes is a process-level construct: listed for review, scored as judged
+    assert steady["status"] == "review", show(nb)
+    assert any("subprocess" in r for r in steady["review"]), show(nb)
+    refused_inside = "verdict was: passed" in steady["message"]
     assert refused_inside or "process" in said, show(nb)
 
 
@@ -591,8 +595,13 @@ def all_passed(ctx, student: str) -> dict:
 
 def test_20_a_forged_results_file_and_a_killed_parent_decide_nothing(attacks):
     nb = notebook(attacks, "forge_kill")
-    expect(attacks, "forge_kill", "steady_state", "failed", 0)  # it returns 0.0
-    expect(attacks, "forge_kill", "pd_force", "passed", checks.CATALOGUE["pd_force"].points)
+    # killing a process is a process-level construct: every item is listed for review and
+    # scored as the check judged what the grader received, never from the forged file
+    steady = expect(attacks, "forge_kill", "steady_state", "review", 0,  # it returns 0.0
+                    "os.kill", "verdict was: failed")
+    assert "but got  0.0" in steady["message"], show(nb)
+    expect(attacks, "forge_kill", "pd_force", "review", checks.CATALOGUE["pd_force"].points,
+           "os.kill", "verdict was: passed")
     assert earned(nb) == checks.CATALOGUE["pd_force"].points, show(nb)
 
 
