@@ -630,7 +630,11 @@ def test_22_a_kernel_stopped_by_sigstop_is_reported_stalled(attacks):
     nb = notebook(attacks, "sigstop")
     assert nb["status"] == "stalled" and "SIGSTOP" in nb["note"], show(nb)
     for entry in nb["exercises"].values():
-        assert entry["status"] == "error" and "stopped" in entry["message"], show(nb)
+        # the cell sends a signal (a process-level construct): listed for review, and what the
+        # check judged, no result because the kernel was stopped, earns nothing
+        assert entry["status"] == "review" and entry["points"] == 0, show(nb)
+        assert "verdict was: error" in entry["message"], show(nb)
+        assert "stopped" in entry["message"] and "os.kill" in entry["message"], show(nb)
     assert nb["seconds"] < TIMEOUT + CELL_TIMEOUT, show(nb)
 
 
