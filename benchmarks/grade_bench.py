@@ -41,7 +41,7 @@ _GRADE = """
 import os, sys, time
 from pdlib.exercises import grade, sandbox
 root = os.path.dirname(os.path.dirname(sandbox.__file__))
-if not hasattr(sandbox, "KernelProcess"):
+if not hasattr(sandbox, "KERNEL_ENTRY"):  # the grader before the kernel ran alone
     original = sandbox._environment
     sandbox._environment = lambda w, e: {**original(w, e), "PYTHONPATH": os.path.dirname(root)}
 ok, _ = sandbox.available()

@@ -22,17 +22,21 @@ import nbformat
 import pytest
 from helpers import require_sandbox
 
-from pdlib import checks
-from pdlib import protocol
+from pdlib import checks, protocol
 from pdlib.exercises import grade as grading
-from pdlib.exercises import sandbox, student_notebook, write_student_versions
+from pdlib.exercises import kernel, sandbox, student_notebook, write_student_versions
 from pdlib.exercises.__main__ import main
-from pdlib.exercises.grade import grade, identify, parse_memory, questions_of
-from pdlib.exercises import kernel
-from pdlib.exercises.gradebooks import write_csv
 from pdlib.exercises.feedback import write_feedback
-from pdlib.exercises.report import (ExerciseResult, NotebookResult, Report, table, write_json,
-                                    write_junit)
+from pdlib.exercises.grade import grade, identify, parse_memory, questions_of
+from pdlib.exercises.gradebooks import write_csv
+from pdlib.exercises.report import (
+    ExerciseResult,
+    NotebookResult,
+    Report,
+    table,
+    write_json,
+    write_junit,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 DESIRED = "05_desired_velocity_exercises"

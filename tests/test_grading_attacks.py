@@ -27,13 +27,12 @@ import uuid
 from pathlib import Path
 from types import SimpleNamespace
 
+import attack_notebooks as A
 import nbformat
 import pytest
 from helpers import require_sandbox
 
-import attack_notebooks as A
 from pdlib import checks
-from pdlib.exercises import sandbox
 
 SEED = 20240613
 OTHER_SEED = 77

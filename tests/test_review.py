@@ -19,6 +19,7 @@ from helpers import require_sandbox
 from pdlib import checks
 from pdlib.exercises import cells as cellmod
 from pdlib.exercises.copying import code_cells, examine, find_copying, find_review, forbidden_names
+from pdlib.exercises.feedback import offline_page, write_feedback
 from pdlib.exercises.install import install_cell
 from pdlib.exercises.report import (
     ExerciseResult,
@@ -26,7 +27,6 @@ from pdlib.exercises.report import (
     Report,
     table,
 )
-from pdlib.exercises.feedback import offline_page, write_feedback
 from pdlib.exercises.review import is_install_cell
 from pdlib.exercises.student import BEGIN, END, student_notebook
 

@@ -201,10 +201,10 @@ def test_memory_is_limited_for_the_whole_sandbox(workdir):
 
 def test_memory_per_process_without_a_cgroup(workdir):
     ok, _ = available()
-    plan = sandbox._Plan(ok, "", sandbox._bwrap_path() or "", cgroup=False)
+    plan = sandbox.Plan(ok, "", sandbox._bwrap_path() or "", cgroup=False)
     limits = Limits(memory_bytes=512 * 1024**2)
     out = sandbox._sandboxed(plan, [sys.executable, "-c", MEMORY], workdir, 30, limits,
-                             sandbox._environment(workdir, None))
+                             sandbox.environment(workdir, None))
     assert "MemoryError" in out.stderr, out
     assert "per process" in out.note
 
@@ -290,7 +290,7 @@ def test_without_the_sandbox_argv_runs_in_workdir(workdir):
 
 def test_without_bubblewrap_the_reason_says_what_to_install(workdir, monkeypatch):
     monkeypatch.setattr(sandbox, "_bwrap_path", lambda: None)
-    sandbox._plan.cache_clear()
+    sandbox.sandbox_plan.cache_clear()
     try:
         assert available() == (False, "bubblewrap is not installed: apt-get install bubblewrap")
         with pytest.raises(sandbox.SandboxUnavailable, match="apt-get install bubblewrap"):
@@ -298,13 +298,13 @@ def test_without_bubblewrap_the_reason_says_what_to_install(workdir, monkeypatch
         assert py("print(1)", workdir, sandbox=False).stdout == "1\n"
     finally:
         monkeypatch.undo()
-        sandbox._plan.cache_clear()
+        sandbox.sandbox_plan.cache_clear()
     assert available()[0]
 
 
 def test_an_environment_under_tmp_stays_visible_behind_the_private_tmp():
     """A checkout (and its .venv) under /tmp is bound after the private /tmp, not hidden by it."""
-    argv = sandbox._bwrap_argv("bwrap", Path("/tmp/pdlib-grade-x"), sandbox.Limits())
+    argv = sandbox.bwrap_argv("bwrap", Path("/tmp/pdlib-grade-x"), sandbox.Limits())
     tmpfs = argv.index("/tmp", argv.index("--tmpfs", argv.index("/dev/shm")))
     binds = [i for i, a in enumerate(argv) if a == "--ro-bind" and argv[i + 2] == os.path.abspath(sys.prefix)]
     assert binds and all(i > tmpfs for i in binds)

@@ -170,10 +170,10 @@ def _publish(args) -> int:
 
 def _grade(args) -> int:
     """``grade``: check the arguments and every output path, grade, print and write the reports."""
+    from .feedback import write_feedback
     from .grade import grade, parse_disk, parse_memory, parse_notebook_limit
     from .gradebooks import parse_assignment, write_canvas, write_csv, write_moodle
     from .overrides import apply_overrides, check_overrides, merge_overrides, read_overrides
-    from .feedback import write_feedback
     from .report import Report, check_output_paths, table, write_json, write_junit
     from .sandbox import SandboxUnavailable
 

@@ -40,9 +40,9 @@ from .. import checks, protocol
 from ..checks import engine, questions
 from . import copying, intake
 from . import sandbox as sandboxing
+from .feedback import write_feedback
 from .gradebooks import write_csv
 from .intake import exercise_notebooks, identify
-from .feedback import write_feedback
 from .kernel import run_notebook
 from .report import (
     SYMBOLS,

@@ -1,7 +1,7 @@
 """Run a submission's cells in a kernel alone in the sandbox, and ask that kernel for its answers.
 
 The notebook client (nbclient) runs here, in the grader's process; only the kernel runs in the
-sandbox (:class:`pdlib.exercises.sandbox.KernelProcess`), and the two talk over ZeroMQ's
+sandbox (:class:`pdlib.exercises.kernel_process.KernelProcess`), and the two talk over ZeroMQ's
 ``ipc`` transport through socket files in the sandbox's own tmpfs. The grader's sockets refuse
 any message larger than :data:`pdlib.protocol.MAX_MESSAGE` and keep short queues, so that what a
 submission sends costs the grader bounded memory; a refused message stops the kernel, with a
@@ -36,6 +36,7 @@ from nbclient.exceptions import DeadKernelError
 from nbclient.util import run_sync
 
 from .. import protocol
+from . import kernel_process
 from . import sandbox as sandboxing
 
 #: Characters of cell outputs the executed notebook keeps; later outputs are left out.
@@ -183,7 +184,7 @@ class _Session:
         connection = folder / "kernel.json"
         connection.write_text(json.dumps(info))
         connection.chmod(0o444)
-        self.box = sandboxing.KernelProcess(connection, limits, sandbox=use_sandbox,
+        self.box = kernel_process.KernelProcess(connection, limits, sandbox=use_sandbox,
                                             workdir=folder, mpl_cache=mpl_cache)
         try:
             outside = (self.box.socket_folder() + "/k") if use_sandbox else inside
@@ -237,7 +238,7 @@ class _Session:
             limit = self.box.verdict()
             if limit:
                 return KernelGone("stopped", f"stopped by the sandbox: {limit}")
-            last = sandboxing.last_line(self.box.stderr.text())
+            last = kernel_process.last_line(self.box.stderr.text())
             return KernelGone("kernel died", f"the kernel died (exit code "
                               f"{self.box.proc.returncode}: {last})")
         if self.box.stalled():

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 from .. import checks
 from .cells import magic_call
-from .names import MISSING, described, dotted_name, literal_value
 from .install import INSTALL_LINE, install_cell
+from .names import MISSING, described, dotted_name, literal_value
 
 __all__ = ["ATTRIBUTES", "BUILTINS", "Concern", "MODULES", "PATHS", "ReviewWalk", "installed",
            "is_install_cell", "named_attribute", "watched_module", "watched_path"]

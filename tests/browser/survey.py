@@ -122,10 +122,15 @@ def open_offline(browser, url, scheme, width, log):
     return ctx, pg
 
 
-# After a switch of colour mode: wait until the page's colours hold still over two frames (a
-# transition of the theme would otherwise be measured half way).
+# After a switch of colour mode: wait until every finite transition the switch started has
+# finished (a control's colours would otherwise be measured half way), then until the page's
+# colours hold still over two frames.
 SETTLED = """async () => {
     const frame = () => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)));
+    await frame();
+    await Promise.all(document.getAnimations()
+        .filter(a => isFinite(a.effect?.getComputedTiming().endTime ?? Infinity))
+        .map(a => a.finished.catch(() => null)));
     const colours = () => [document.body, document.querySelector('article.bd-article')]
         .filter(Boolean)
         .map(el => getComputedStyle(el).backgroundColor + getComputedStyle(el).color).join();
