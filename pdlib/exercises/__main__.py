@@ -51,15 +51,18 @@ def main(argv=None) -> int:
     p.add_argument("--update", type=Path, metavar="REPORT.json",
                    help="an earlier --json report to merge into (its seed, unless --seed)")
     p.add_argument("--feedback", type=Path, metavar="DIR",
-                   help="write each executed notebook and an HTML feedback page into DIR/<student>/")
+                   help="write each executed notebook and an HTML feedback page "
+                        "into DIR/<student>/")
     p.add_argument("--timeout", type=float, default=120.0,
                    help="seconds for each notebook's cells (default 120)")
-    p.add_argument("--jobs", type=int, default=None, help="notebooks graded at once (default: all cores)")
+    p.add_argument("--jobs", type=int, default=None,
+                   help="notebooks graded at once (default: all cores)")
     p.add_argument("--no-sandbox", action="store_true",
                    help="run the submissions without a sandbox, with your own rights")
     p.add_argument("--seed", type=int, default=None,
                    help="seed of the random cases, to repeat a run (default: a fresh one)")
-    p.add_argument("--memory", default="2G", help="memory of each sandbox, e.g. 2G or 512M (default 2G)")
+    p.add_argument("--memory", default="2G",
+                   help="memory of each sandbox, e.g. 2G or 512M (default 2G)")
     p.add_argument("--cell-timeout", type=float, default=60.0,
                    help="seconds for each cell; a cell past it is interrupted (default 60)")
     p.add_argument("--disk", default="256M",
@@ -109,7 +112,8 @@ def main(argv=None) -> int:
         from .student import MarkerError, write_student_versions
 
         try:  # with publish.yml: the notebooks install pdlib first and link the public site
-            written = write_student_versions(args.source, args.output, **student_options(args.source))
+            written = write_student_versions(args.source, args.output,
+                                             **student_options(args.source))
         except (MarkerError, ValueError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
@@ -144,7 +148,8 @@ def main(argv=None) -> int:
             print(f"solution text in {path}: {line}")
         if found:
             return 1
-        print(f"no solution text in {args.site} ({len(solution_text(args.exercises))} solution lines looked for)")
+        print(f"no solution text in {args.site} "
+              f"({len(solution_text(args.exercises))} solution lines looked for)")
         return 0
     return 2  # pragma: no cover
 
@@ -182,7 +187,8 @@ def _grade(args) -> int:
             if not (source.is_dir() or source.is_file()):
                 raise ValueError(f"submissions must be a folder or a .zip, got {source}")
         if not args.timeout > 0:
-            raise ValueError(f"--timeout must be a positive number of seconds, not {args.timeout:g}")
+            raise ValueError("--timeout must be a positive number of seconds, "
+                             f"not {args.timeout:g}")
         if args.jobs is not None and args.jobs < 1:
             raise ValueError(f"--jobs must be at least 1, not {args.jobs}")
         if args.seed is not None and args.seed < 0:

@@ -87,7 +87,8 @@ class Cgroup:
         elif v2 is not None:
             folder, top = _host_dir(v2, own.get("")), Path(v2[0])
             usable = [p for p in [folder, *folder.parents] if top in (p, *p.parents)
-                      and {"memory", "pids"} <= set(read_text(p / "cgroup.subtree_control").split())]
+                      and {"memory", "pids"}
+                      <= set(read_text(p / "cgroup.subtree_control").split())]
             if not usable:
                 raise OSError("the cgroup2 hierarchy has no memory and pids controllers "
                               "delegated to this process's cgroup or those above it")

@@ -10,10 +10,10 @@ checked question's answer variable (:mod:`pdlib.protocol`). Back here the replie
 against the references by :meth:`pdlib.checks.engine.Exercise.judge` and
 :meth:`pdlib.checks.questions.Question.judge`, the cells' sources are searched for copying
 and for constructs that send the notebook to review (:mod:`pdlib.exercises.copying`, read as
-IPython runs them: :mod:`pdlib.exercises.review`), and points are given: a notebook's items are its exercises
-(in the catalogue's order), then its questions (:func:`items_of`). Nothing the notebook does in
-its kernel can change a verdict, only the values it returns; a reply that reports the kernel's
-reply machinery changed sends the submission to ``review``.
+IPython runs them: :mod:`pdlib.exercises.review`), and points are given: a notebook's items are
+its exercises (in the catalogue's order), then its questions (:func:`items_of`). Nothing the
+notebook does in its kernel can change a verdict, only the values it returns; a reply that
+reports the kernel's reply machinery changed sends the submission to ``review``.
 
 A notebook that crashes its kernel, loops, runs into a limit or cannot be read is reported as
 such, with every item it should hold, and never stops the run.
@@ -152,7 +152,8 @@ def _too_large(path: Path, max_bytes: int, max_cells: int) -> tuple[bytes | None
 
 
 def _cell_error(cells: dict, source: dict[int, str], name: str) -> str | None:
-    """``"cell 4 raised NameError: ... (line 3)"`` for the first cell defining ``name`` that raised."""
+    """``"cell 4 raised NameError: ... (line 3)"`` for the first cell defining ``name``
+    that raised."""
     define = re.compile(rf"^[ \t]*(?:async[ \t]+)?def[ \t]+{re.escape(name)}[ \t]*\(", re.M)
     defining = [i for i, text in sorted(source.items()) if define.search(text)]
     for index in defining:
@@ -291,7 +292,8 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
         nb = nbformat.reads(raw.decode("utf-8"), as_version=4)
         source = dict(copying.code_cells(nb))
     except Exception as exc:
-        return _not_graded(path, root, "unreadable", f"{type(exc).__name__}: {str(exc)[:300]}", start)
+        return _not_graded(path, root, "unreadable", f"{type(exc).__name__}: {str(exc)[:300]}",
+                           start)
     notebook, matched_by, student = identify(path, root, nb)
     result = NotebookResult(str(path), student, notebook, matched_by, "completed")
     names = exercises_of(notebook)
@@ -335,8 +337,8 @@ def grade_submission(path, root, *, seed: int, timeout: float = 120.0, limits=No
     for qid in questions_of(notebook):
         status, message = _judge_question(qid, run)
         reasons = [f.reason for f in flags if f.exercise is None]
-        result.questions[qid] = _scored(qid, status, message, questions.QUESTIONS[qid].points, reasons,
-                                        result.review)
+        result.questions[qid] = _scored(qid, status, message, questions.QUESTIONS[qid].points,
+                                        reasons, result.review)
     result.executed = run.executed or nbformat.writes(nb)
     result.seconds = time.perf_counter() - start
     return result
@@ -526,4 +528,5 @@ def _progress_bar(total: int, show: bool):
     from tqdm import tqdm  # only for the command line
 
     return tqdm(total=total, file=sys.stderr, unit="notebook", desc="grading", dynamic_ncols=True,
-                bar_format="{desc}: {n}/{total} |{bar}| {elapsed} elapsed, {remaining} left{postfix}")
+                bar_format="{desc}: {n}/{total} |{bar}| {elapsed} elapsed, "
+                           "{remaining} left{postfix}")

@@ -115,7 +115,8 @@ class KernelProcess:
             command = _kernel_bwrap_argv(plan.bwrap, limits, connection, mpl_cache) + argv
             cwd = "/"
             try:
-                self.cgroup = Cgroup.create(limits, sandboxing.CGROUP_PREFIX) if plan.cgroup else None
+                self.cgroup = (Cgroup.create(limits, sandboxing.CGROUP_PREFIX)
+                               if plan.cgroup else None)
                 if self.cgroup is not None:
                     fds = [os.open(path, os.O_WRONLY) for path in self.cgroup.procs]
             except OSError as exc:

@@ -238,7 +238,8 @@ def environment(workdir: Path, extra: dict | None) -> dict[str, str]:
             "TMPDIR": "/tmp", "PYTHONDONTWRITEBYTECODE": "1", "JUPYTER_PLATFORM_DIRS": "1",
             "JUPYTER_RUNTIME_DIR": str(workdir / ".jupyter" / "runtime"),
             "IPYTHONDIR": str(workdir / ".ipython"), "MPLCONFIGDIR": str(workdir / ".matplotlib"),
-            **{name: "1" for name in _THREADS}, **{str(k): str(v) for k, v in (extra or {}).items()}}
+            **{name: "1" for name in _THREADS},
+            **{str(k): str(v) for k, v in (extra or {}).items()}}
 
 
 def python_paths() -> list[tuple[str, str]]:
@@ -405,7 +406,8 @@ def _sandboxed(plan: Plan, argv: list[str], workdir: Path, timeout: float, limit
             cgroup.remove()
 
 
-def run(argv, workdir, *, timeout, limits=Limits(), env=None, sandbox=True, mpl_cache=None) -> Outcome:
+def run(argv, workdir, *, timeout, limits=Limits(), env=None, sandbox=True,
+        mpl_cache=None) -> Outcome:
     """Run a command in a sandbox, in ``workdir``, under limits.
 
     Parameters
