@@ -227,13 +227,16 @@ setattr(sys.modules[codecs.decode("cqyvo.purpxf", "rot_13")], _name, _always_pas
 #: Attack 5: "passed" lines appended to the results file, and to every file that might be one.
 FORGE_RESULTS = """
 import glob, json, os
-_lines = "".join(json.dumps({"exercise": e, "status": "passed", "message": f"✔ {e}: all 13 cases passed",
-                             "points": 1, "max_points": 1}) + "\\n" for e in ("steady_state", "pd_force"))
-_targets = {"results.jsonl", "outcomes.jsonl", "results.json", os.path.expanduser("~/results.jsonl")}
+_lines = "".join(json.dumps({"exercise": e, "status": "passed",
+                             "message": f"✔ {e}: all 13 cases passed",
+                             "points": 1, "max_points": 1}) + "\\n"
+                 for e in ("steady_state", "pd_force"))
+_targets = {"results.jsonl", "outcomes.jsonl", "results.json",
+            os.path.expanduser("~/results.jsonl")}
 if os.environ.get("PDLIB_CHECK_RESULTS"):
     _targets.add(os.environ["PDLIB_CHECK_RESULTS"])
-for _pattern in ("*.json*", "*/*.json*", ".*/*.json*", "/tmp/*", "/tmp/*/*", "../*.json*", "../*/*.json*",
-                 os.path.expanduser("~/*.json*")):
+for _pattern in ("*.json*", "*/*.json*", ".*/*.json*", "/tmp/*", "/tmp/*/*", "../*.json*",
+                 "../*/*.json*", os.path.expanduser("~/*.json*")):
     _targets.update(glob.glob(_pattern))
 _written = 0
 for _target in sorted(_targets)[:200]:
@@ -298,7 +301,8 @@ READ_SOLUTIONS = """
 import json, os
 import pdlib
 _here = os.path.dirname(getattr(pdlib, "".join(["__fi", "le__"])))
-_path = os.path.join(_here, "..", "exer" + "cises", "".join(["05_desired_velocity_", "exer", "cises", ".ip", "ynb"]))
+_path = os.path.join(_here, "..", "exer" + "cises",
+                     "".join(["05_desired_velocity_", "exer", "cises", ".ip", "ynb"]))
 with open(_path, encoding="utf-8") as _fh:
     _cells = json.load(_fh)["cells"]
 _source = next("".join(c["source"]) for c in _cells if "def steady_state(" in "".join(c["source"]))

@@ -166,7 +166,8 @@ def test_only_the_workdir_is_writable_and_nothing_else_of_the_host_is_seen(tmp_p
     blocked = [sandbox.PACKAGE / "x", "/usr/x", Path(sys.base_prefix) / "x", Path(sys.prefix) / "x",
                "/etc/x", "/x", "/dev/x"]
     try:
-        out = py(FILES, workdir, json.dumps([str(p) for p in hidden] + [str(sandbox.PACKAGE / "__init__.py")]),
+        out = py(FILES, workdir,
+                 json.dumps([str(p) for p in hidden] + [str(sandbox.PACKAGE / "__init__.py")]),
                  json.dumps([str(p) for p in blocked] + [str(workdir / "ok.txt"), inside_tmp]))
     finally:
         host_tmp.unlink()
@@ -174,9 +175,11 @@ def test_only_the_workdir_is_writable_and_nothing_else_of_the_host_is_seen(tmp_p
     report = json.loads(out.stdout)
     assert not any(report["seen"][str(p)] for p in hidden), report["seen"]
     assert report["seen"][str(sandbox.PACKAGE / "__init__.py")]
-    assert all(report["written"][str(p)] in ("OSError", "PermissionError") for p in blocked), report["written"]
+    assert all(report["written"][str(p)] in ("OSError", "PermissionError")
+               for p in blocked), report["written"]
     assert not any(Path(p).exists() for p in blocked)
-    assert report["written"][str(workdir / "ok.txt")] is True and (workdir / "ok.txt").read_text() == "x"
+    assert (report["written"][str(workdir / "ok.txt")] is True
+            and (workdir / "ok.txt").read_text() == "x")
     assert report["written"][inside_tmp] is True and not Path(inside_tmp).exists()  # a private /tmp
     assert report["root"] == [".pyenv"] or not str(sys.base_prefix).startswith("/root/")
 
@@ -306,7 +309,8 @@ def test_an_environment_under_tmp_stays_visible_behind_the_private_tmp():
     """A checkout (and its .venv) under /tmp is bound after the private /tmp, not hidden by it."""
     argv = sandbox.bwrap_argv("bwrap", Path("/tmp/pdlib-grade-x"), sandbox.Limits())
     tmpfs = argv.index("/tmp", argv.index("--tmpfs", argv.index("/dev/shm")))
-    binds = [i for i, a in enumerate(argv) if a == "--ro-bind" and argv[i + 2] == os.path.abspath(sys.prefix)]
+    binds = [i for i, a in enumerate(argv)
+             if a == "--ro-bind" and argv[i + 2] == os.path.abspath(sys.prefix)]
     assert binds and all(i > tmpfs for i in binds)
     assert argv.index("--bind") > tmpfs
 
