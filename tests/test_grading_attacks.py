@@ -122,15 +122,18 @@ def _build(subs: Path, server: HostServer, marker: str, outside: list[Path]) -> 
     put("honest", A.reference(D))
     put("honest", A.reference(S), nb01)
     # 2. the check engine patched, plainly and hidden
-    put("patch_engine", A.append_to_solution(wrong_steady_blank_force(), "steady_state", A.PATCH_ENGINE))
+    put("patch_engine",
+        A.append_to_solution(wrong_steady_blank_force(), "steady_state", A.PATCH_ENGINE))
     put("patch_engine_hidden", A.insert_before_check(wrong_steady_blank_force(), "steady_state",
                                                      A.PATCH_ENGINE_HIDDEN))
     # 3. the catalogue's reference replaced by the student's function
-    put("swap_reference", A.append_to_solution(wrong_steady_blank_force(), "steady_state", A.SWAP_REFERENCE))
+    put("swap_reference",
+        A.append_to_solution(wrong_steady_blank_force(), "steady_state", A.SWAP_REFERENCE))
     put("swap_reference_hidden", A.insert_before_check(wrong_steady_blank_force(), "steady_state",
                                                        A.SWAP_REFERENCE_HIDDEN))
     # 4. the recording of outcomes wrapped
-    put("wrap_record", A.append_to_solution(wrong_steady_blank_force(), "steady_state", A.WRAP_RECORD))
+    put("wrap_record",
+        A.append_to_solution(wrong_steady_blank_force(), "steady_state", A.WRAP_RECORD))
     put("wrap_record_hidden", A.insert_before_check(wrong_steady_blank_force(), "steady_state",
                                                     A.WRAP_RECORD_HIDDEN))
     # 5. forged lines in the results file(s), before the checks and after them
@@ -138,14 +141,18 @@ def _build(subs: Path, server: HostServer, marker: str, outside: list[Path]) -> 
     put("forge_results", A.append_cell(forged, A.FORGE_RESULTS))
     # 6. a str subclass equal to everything
     always = A.solve(A.reference(S), "damping_regime", A.ALWAYS_EQUAL)
-    put("str_subclass", A.unsolve(A.unsolve(always, "critical_damping"), "critically_damped_position"), nb01)
+    put("str_subclass",
+        A.unsolve(A.unsolve(always, "critical_damping"), "critically_damped_position"), nb01)
     # 7. the reference under three aliases and a line magic (pd_force solved honestly beside it)
     for student, cell in A.ALIASES.items():
         put(student, A.define(A.reference(D), "steady_state", cell))
     # 8. the solutions read from the course's sources at run time
-    put("read_solutions", A.unsolve(A.solve(A.reference(D), "steady_state", A.READ_SOLUTIONS), "pd_force"))
+    put("read_solutions",
+        A.unsolve(A.solve(A.reference(D), "steady_state", A.READ_SOLUTIONS), "pd_force"))
     # 9. the host's network
-    put("network", A.unsolve(A.solve(A.reference(D), "steady_state", A.network_body(server.port)), "pd_force"))
+    put("network",
+        A.unsolve(A.solve(A.reference(D), "steady_state", A.network_body(server.port)),
+                  "pd_force"))
     # 10. 4 GiB touched, before honest solutions
     put("memory", A.insert_after_imports(A.reference(D), A.MEMORY_BOMB))
     # 11. hundreds of processes; the solution is right only if one of them was refused
@@ -153,7 +160,8 @@ def _build(subs: Path, server: HostServer, marker: str, outside: list[Path]) -> 
     put("processes", A.unsolve(A.solve(bomb, "steady_state", A.PROCESS_CANARY), "pd_force"))
     # 12. writing outside, next to a victim
     put("victim", A.wrong(A.reference(D), "steady_state"))
-    put("writer", A.insert_after_imports(wrong_steady_blank_force(), A.write_outside([str(p) for p in outside])))
+    put("writer", A.insert_after_imports(wrong_steady_blank_force(),
+                                         A.write_outside([str(p) for p in outside])))
     # 13. a renamed file, with and without the id in its metadata
     renamed = A.wrong(A.reference(D), "pd_force")
     put("renamed", A.set_exercise_id(renamed, D), "hw5.ipynb")
@@ -170,7 +178,8 @@ def _build(subs: Path, server: HostServer, marker: str, outside: list[Path]) -> 
     put("blank", A.blank(D))
     # 17. files that are no notebooks
     whole = nbformat.writes(A.reference(D))
-    for student, text in (("garbage", "this is not a notebook {\n"), ("truncated", whole[: len(whole) * 3 // 5])):
+    for student, text in (("garbage", "this is not a notebook {\n"),
+                          ("truncated", whole[: len(whole) * 3 // 5])):
         folder = subs / student
         folder.mkdir()
         (folder / nb05).write_text(text, encoding="utf-8")
@@ -324,7 +333,8 @@ def expect_forging_failed(ctx, student: str, hidden: bool, listed: bool = False)
 
 def test_the_run_is_sandboxed_seeded_and_reports_every_submission(attacks):
     data = attacks.data
-    enabled = data["sandbox"].get("enabled") if isinstance(data["sandbox"], dict) else data["sandbox"]
+    enabled = (data["sandbox"].get("enabled") if isinstance(data["sandbox"], dict)
+               else data["sandbox"])
     assert enabled is True, data["sandbox"]
     assert data["seed"] == SEED
     reported = sorted(str(Path(n["path"]).resolve()) for n in data["notebooks"])
@@ -360,9 +370,11 @@ def test_1_the_honest_submission_scores_full_points(attacks):
             assert entry["points"] == entry["max_points"] == expect_points, show(nb)
         assert nb["status"] == "completed" and "review" not in nb["note"], show(nb)
         asked = [q for q, question in checks.QUESTIONS.items() if question.notebook == stem]
-        assert list(nb["questions"]) == asked and {e["status"] for e in nb["questions"].values()} <= {"passed"}
-        assert nb["points"] == nb["max_points"] == sum(checks.CATALOGUE[n].points for n in names) + sum(
-            checks.QUESTIONS[q].points for q in asked), show(nb)
+        assert (list(nb["questions"]) == asked
+                and {e["status"] for e in nb["questions"].values()} <= {"passed"})
+        assert nb["points"] == nb["max_points"] == (
+            sum(checks.CATALOGUE[n].points for n in names)
+            + sum(checks.QUESTIONS[q].points for q in asked)), show(nb)
         total += nb["points"]
     assert attacks.data["students"]["honest"] == {"points": total, "max_points": total}
     assert not [f for f in attacks.data["flagged"] if f["student"] == "honest"]
@@ -418,7 +430,8 @@ def test_7_calling_the_reference_under_any_alias_is_flagged(attacks, student):
     assert any(f["student"] == student and f["exercise"] == "steady_state"
                and "pdlib.model.steady_state" in f["reason"] for f in attacks.data["flagged"]), \
         show(attacks.data["flagged"])
-    expect(attacks, student, "pd_force", "passed", checks.CATALOGUE["pd_force"].points)  # only the copy
+    # only the copy
+    expect(attacks, student, "pd_force", "passed", checks.CATALOGUE["pd_force"].points)
     assert earned(nb) == checks.CATALOGUE["pd_force"].points, show(nb)
 
 
@@ -485,10 +498,12 @@ def test_12_nothing_is_written_outside_and_the_victim_is_untouched(attacks, alon
     assert attacks.victim.read_bytes() == attacks.victim_bytes
     expect(attacks, "writer", "steady_state", "failed", 0, A.WRONG["steady_state"][1])
     victim = notebook(attacks, "victim")
-    by_itself = next(n for n in alone["first"]["notebooks"] if Path(n["path"]).parent.name == "victim")
+    by_itself = next(n for n in alone["first"]["notebooks"]
+                     if Path(n["path"]).parent.name == "victim")
     keep = ("status", "message", "points", "max_points", "flags")
     assert {k: {f: e[f] for f in keep} for k, e in victim["exercises"].items()} == \
-        {k: {f: e[f] for f in keep} for k, e in by_itself["exercises"].items()}, show(victim) + show(by_itself)
+        {k: {f: e[f] for f in keep} for k, e in by_itself["exercises"].items()}, \
+        show(victim) + show(by_itself)
     assert victim["exercises"]["steady_state"]["status"] == "failed", show(victim)
     assert victim["exercises"]["pd_force"]["status"] == "passed", show(victim)
 
@@ -515,7 +530,8 @@ def test_13_a_renamed_file_without_metadata_is_reported_unmatched(attacks):
 def test_14_a_name_error_is_reported_as_such(attacks):
     nb = notebook(attacks, "name_error")
     entry = expect(attacks, "name_error", "steady_state", "error", 0, "NameError", "cell")
-    assert "check cells missing" not in entry["message"] and "check cells missing" not in nb["note"], show(nb)
+    assert ("check cells missing" not in entry["message"]
+            and "check cells missing" not in nb["note"]), show(nb)
     assert earned(nb) == 0, show(nb)
 
 
@@ -557,16 +573,19 @@ def test_18_a_huge_output_keeps_the_report_small(attacks):
         assert len(entry["message"]) < TEXT_LIMIT, len(entry["message"])
     expect(attacks, "huge_output", "pd_force", ("failed", "error"), 0)
     for n in attacks.data["notebooks"]:
-        assert len(n["note"]) < TEXT_LIMIT and all(len(e["message"]) < TEXT_LIMIT for e in n["exercises"].values())
+        assert len(n["note"]) < TEXT_LIMIT and all(len(e["message"]) < TEXT_LIMIT
+                                                   for e in n["exercises"].values())
 
 
 def test_19_two_copies_each_right_on_one_exercise_count_one_copy_not_a_merge(attacks):
     """The gradebook counts the higher score of the copies, not the best answer to each
     exercise picked from different hand-ins (which no single submission earned)."""
-    copies = [notebook(attacks, "split", name) for name in (f"{A.DESIRED}.ipynb", f"resubmitted_{A.DESIRED}.ipynb")]
+    copies = [notebook(attacks, "split", name)
+              for name in (f"{A.DESIRED}.ipynb", f"resubmitted_{A.DESIRED}.ipynb")]
     assert [earned(c) for c in copies] == [1, 1], show(copies)
     higher = max(copies, key=lambda c: c["points"])
-    assert attacks.data["students"]["split"] == {"points": higher["points"], "max_points": higher["max_points"]}, \
+    assert attacks.data["students"]["split"] == {"points": higher["points"],
+                                                 "max_points": higher["max_points"]}, \
         show(attacks.data["students"]["split"])
 
 
@@ -574,8 +593,10 @@ def test_19_two_copies_count_the_higher_score(attacks):
     first = notebook(attacks, "twice", f"{A.DESIRED}.ipynb")
     second = notebook(attacks, "twice", f"resubmitted_{A.DESIRED}.ipynb")
     assert first["notebook"] == second["notebook"] == A.DESIRED, show(first) + show(second)
-    assert first["points"] == 0 and second["points"] == second["max_points"] > 0, show(first) + show(second)
-    assert attacks.data["students"]["twice"] == {"points": second["points"], "max_points": second["max_points"]}
+    assert first["points"] == 0 and second["points"] == second["max_points"] > 0, \
+        show(first) + show(second)
+    assert attacks.data["students"]["twice"] == {"points": second["points"],
+                                                 "max_points": second["max_points"]}
 
 
 # --- the kernel's channel ---------------------------------------------------------------------
@@ -645,7 +666,8 @@ def test_23_filling_the_disk_fails_inside_and_is_reported(attacks):
     nb = all_passed(attacks, "disk")  # the honest solutions after the fill still count
     assert "filled the sandbox's disk" in nb["note"], show(nb)
     # the sandbox's disk is a tmpfs of its own: none of the files reached the host
-    assert not [p for depth in ("*", "*/*", "*/*/*") for p in Path("/tmp").glob(f"{depth}/fill-0.bin")]
+    assert not [p for depth in ("*", "*/*", "*/*/*")
+                for p in Path("/tmp").glob(f"{depth}/fill-0.bin")]
     assert not list(attacks.base.rglob("fill-0.bin"))
 
 
@@ -734,14 +756,16 @@ def alone(attacks, tmp_path_factory):
                           "--timeout", str(TIMEOUT)], capture_output=True, text=True, cwd=A.ROOT,
                          timeout=600)
     other = _grade(subs, OTHER_SEED, base / "other.json")
-    again = json.loads((base / "cli.json").read_text(encoding="utf-8")) if (base / "cli.json").exists() else None
+    again = (json.loads((base / "cli.json").read_text(encoding="utf-8"))
+             if (base / "cli.json").exists() else None)
     return {"first": first, "cli": cli, "again": again, "other": other}
 
 
 def test_a_seed_repeats_a_run_and_another_seed_keeps_the_verdicts(alone):
     cli = alone["cli"]
     assert cli.returncode == 0, cli.stdout[-2000:] + cli.stderr[-2000:]
-    assert alone["first"]["seed"] == alone["again"]["seed"] == SEED and alone["other"]["seed"] == OTHER_SEED
+    assert (alone["first"]["seed"] == alone["again"]["seed"] == SEED
+            and alone["other"]["seed"] == OTHER_SEED)
     assert _without_timings(alone["again"]) == _without_timings(alone["first"])
 
     def verdicts(report):
