@@ -1,4 +1,4 @@
-"""The grader on a folder of correct, wrong, blank, crashing, looping, damaged and copied submissions.
+"""The grader on a folder of right, wrong, blank, crashing, looping, damaged and copied submissions.
 
 The real submissions are built from the instructor notebooks of ``exercises/`` (reference
 solutions: full points) and their student versions (not attempted), and all graded in one run,
@@ -58,7 +58,8 @@ def _blank(stem=DESIRED):
 
 
 def _cell_of(nb, name):
-    return next(i for i, c in enumerate(nb.cells) if c.cell_type == "code" and f"def {name}(" in c.source)
+    return next(i for i, c in enumerate(nb.cells)
+                if c.cell_type == "code" and f"def {name}(" in c.source)
 
 
 def _with_solution(nb, name, body):
@@ -117,7 +118,8 @@ def _submissions(subs: Path) -> None:
     nb.cells = [c for c in nb.cells if "pdlib.checks.steady_state" not in c.source]
     _put(subs, "missing", f"{DESIRED}.ipynb", nb)
     _put(subs, "partial", f"{DESIRED}.ipynb", _with_solution(_source(), "steady_state", (
-        "if v_d < 0:\n        raise NotImplementedError('not yet')\n    return x_d + b * v_d / k\n")))
+        "if v_d < 0:\n        raise NotImplementedError('not yet')\n"
+        "    return x_d + b * v_d / k\n")))
     nb = _source()
     nb.cells[_cell_of(nb, "steady_state")].source = (
         "from pdlib.model import steady_state as s\n\n\ndef steady_state(m, k, b, x_d, v_d):\n"
@@ -155,7 +157,8 @@ def graded(tmp_path_factory):
         rel = Path(n["path"]).relative_to(subs)
         key = rel.parts[0] if len(rel.parts) > 1 else rel.name.split("_")[0]
         by.setdefault(key, []).append(n)
-    return {"report": report, "data": data, "by": {k: v[0] if len(v) == 1 else v for k, v in by.items()},
+    return {"report": report, "data": data,
+            "by": {k: v[0] if len(v) == 1 else v for k, v in by.items()},
             "subs": subs, "seconds": seconds, **out}
 
 
@@ -228,7 +231,8 @@ def test_points_come_from_the_catalogue(graded):
     dave = by["dave"]
     assert dave["notebook"] == SPRING and set(_statuses(dave).values()) == {"passed"}
     assert dave["points"] == dave["max_points"] == sum(
-        ex.points for ex in [*checks.CATALOGUE.values(), *checks.QUESTIONS.values()] if ex.notebook == SPRING)
+        ex.points for ex in [*checks.CATALOGUE.values(), *checks.QUESTIONS.values()]
+        if ex.notebook == SPRING)
 
 
 def test_a_renamed_file_is_matched_by_its_metadata(graded):
@@ -256,7 +260,8 @@ def test_a_name_error_is_reported_with_its_cell_and_line(graded):
     entry = nb["exercises"]["steady_state"]
     index = _cell_of(_source(), "steady_state")
     assert entry["status"] == "error"
-    assert f"cell {index} raised NameError: name 'undefined_scale' is not defined (line 1)" in entry["message"]
+    assert (f"cell {index} raised NameError: name 'undefined_scale' is not defined (line 1)"
+            in entry["message"])
     assert "check cells missing" not in entry["message"] + nb["note"]
     assert nb["exercises"]["pd_force"]["status"] == "passed"
 
@@ -302,13 +307,16 @@ def test_the_gradebook_counts_the_latest_of_two_copies(graded):
     twice = graded["by"]["twice"]
     assert isinstance(twice, list) and len(twice) == 2
     assert sorted(n["points"] for n in twice) == [0, DESIRED_POINTS]
-    assert graded["data"]["students"]["twice"] == {"points": DESIRED_POINTS, "max_points": DESIRED_POINTS}
-    assert graded["data"]["students"]["wrong"] == {"points": DESIRED_POINTS - 1, "max_points": DESIRED_POINTS}
+    assert graded["data"]["students"]["twice"] == {"points": DESIRED_POINTS,
+                                                   "max_points": DESIRED_POINTS}
+    assert graded["data"]["students"]["wrong"] == {"points": DESIRED_POINTS - 1,
+                                                   "max_points": DESIRED_POINTS}
 
 
 def test_the_csv_gradebook(graded):
     rows = list(csv.reader(io.StringIO(graded["csv"].read_text(encoding="utf-8"), newline="")))
-    names = [n for n in checks.CATALOGUE if n in {"steady_state", "pd_force"} or checks.CATALOGUE[n].notebook == SPRING]
+    names = [n for n in checks.CATALOGUE
+             if n in {"steady_state", "pd_force"} or checks.CATALOGUE[n].notebook == SPRING]
     names += [q for q in checks.QUESTIONS if checks.QUESTIONS[q].notebook in (DESIRED, SPRING)]
     assert rows[0] == ["student", "name", *names, f"{SPRING} total", f"{DESIRED} total", "total",
                        "late", "attempt"]
@@ -324,7 +332,8 @@ def test_the_printed_table_has_a_row_per_student(graded):
     lines = text.splitlines()
     assert lines[0].split()[:2] == ["student", "points"]
     row = next(line for line in lines if line.startswith("correct "))
-    assert f"{DESIRED_POINTS}/{DESIRED_POINTS}" in row and row.count("✔ 1") == 2 + len(DESIRED_QUESTIONS)
+    assert (f"{DESIRED_POINTS}/{DESIRED_POINTS}" in row
+            and row.count("✔ 1") == 2 + len(DESIRED_QUESTIONS))
     assert f"seed: {SEED}" in text and "sandbox: on" in text
     assert "looping" in text and "timed out" in text
 
@@ -332,16 +341,19 @@ def test_the_printed_table_has_a_row_per_student(graded):
 def test_feedback_has_the_executed_notebook_and_an_escaped_page(graded):
     folder = graded["feedback"]
     executed = nbformat.read(folder / "correct" / f"{DESIRED}.ipynb", as_version=4)
-    outputs = [o.get("text", "") for c in executed.cells if c.cell_type == "code" for o in c.outputs]
+    outputs = [o.get("text", "") for c in executed.cells if c.cell_type == "code"
+               for o in c.outputs]
     assert any("✔ steady_state" in text for text in outputs)
     page = (folder / "correct" / f"{DESIRED}.html").read_text(encoding="utf-8")
-    assert "pdlib-feedback" in page and "passed" in page and f"{DESIRED_POINTS}/{DESIRED_POINTS}" in page
+    assert ("pdlib-feedback" in page and "passed" in page
+            and f"{DESIRED_POINTS}/{DESIRED_POINTS}" in page)
     eve = next(p for p in folder.iterdir() if p.name.startswith("eve"))
     page = (eve / f"{DESIRED}.html").read_text(encoding="utf-8")
     assert "eve&lt;b&gt;" in page and "eve<b>" not in page
     assert "<script>alert(1)</script>" not in page
     twice = sorted(p.name for p in (folder / "twice").iterdir())
-    assert twice == [f"{DESIRED}-2.html", f"{DESIRED}-2.ipynb", f"{DESIRED}.html", f"{DESIRED}.ipynb"]
+    assert twice == [f"{DESIRED}-2.html", f"{DESIRED}-2.ipynb",
+                     f"{DESIRED}.html", f"{DESIRED}.ipynb"]
 
 
 def test_grading_in_parallel_completes_every_notebook(graded):
@@ -397,7 +409,8 @@ class FakeRun:
 def fake(monkeypatch):
     def install(run):
         monkeypatch.setattr(grading, "run_notebook", run)
-        monkeypatch.setattr(grading.sandboxing, "prepare_matplotlib_cache", lambda folder: Path(folder))
+        monkeypatch.setattr(grading.sandboxing, "prepare_matplotlib_cache",
+                            lambda folder: Path(folder))
         return run
     return install
 
@@ -432,19 +445,24 @@ def test_the_kernel_gets_the_cases_and_the_limits_only(tmp_path, fake):
 
 
 def test_answers_are_judged_here_not_believed(tmp_path, fake):
-    wrong = {"steady_state": _values("steady_state", SEED, lambda m, k, b, x_d, v_d: x_d + b * v_d / m),
-             "pd_force": _values("pd_force", SEED, lambda x, v, x_d, v_d, k, b: k * (x_d - x) + b * (v_d - v))}
+    wrong = {"steady_state": _values("steady_state", SEED,
+                                     lambda m, k, b, x_d, v_d: x_d + b * v_d / m),
+             "pd_force": _values("pd_force", SEED,
+                                 lambda x, v, x_d, v_d, k, b: k * (x_d - x) + b * (v_d - v))}
     fake(FakeRun(wrong))
-    report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False, seed=SEED)
+    report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False,
+                   seed=SEED)
     (nb,) = report.notebooks
-    assert nb.exercises["steady_state"].status == "failed" and "paper's typo" in nb.exercises["steady_state"].message
+    assert (nb.exercises["steady_state"].status == "failed"
+            and "paper's typo" in nb.exercises["steady_state"].message)
     assert nb.exercises["pd_force"].status == "passed" and nb.points == 1
 
 
 def test_answers_drawn_for_another_seed_fail(tmp_path, fake):
     right = lambda m, k, b, x_d, v_d: x_d + b * v_d / k  # noqa: E731
     fake(FakeRun({"steady_state": _values("steady_state", SEED + 1, right)}))
-    report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False, seed=SEED)
+    report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False,
+                   seed=SEED)
     assert report.notebooks[0].exercises["steady_state"].status in ("failed", "error")
 
 
@@ -467,27 +485,32 @@ def test_answers_drawn_for_another_seed_fail(tmp_path, fake):
 ])
 def test_malformed_answers_are_an_error(tmp_path, fake, content):
     fake(FakeRun({"pd_force": content}))
-    report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False, seed=SEED)
+    report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False,
+                   seed=SEED)
     entry = report.notebooks[0].exercises["pd_force"]
     assert entry.status == "error" and "no result for pd_force" in entry.message, entry.message
-    assert ("could not be read" in entry.message or "could not answer" in entry.message), entry.message
+    assert ("could not be read" in entry.message
+            or "could not answer" in entry.message), entry.message
 
 
 def test_a_changed_reply_machinery_sends_the_submission_to_review(tmp_path, fake):
     ref = checks.CATALOGUE["pd_force"].reference
     fake(FakeRun({"pd_force": _values("pd_force", SEED, ref, ["json.dumps"])}))
-    (nb,) = grade(_one(tmp_path / "subs").parent, progress=False, sandbox=False, seed=SEED).notebooks
+    (nb,) = grade(_one(tmp_path / "subs").parent, progress=False, sandbox=False,
+                  seed=SEED).notebooks
     entry = nb.exercises["pd_force"]
     assert entry.status == "review" and entry.points == 1 and "json.dumps" in entry.message
     assert "verdict was: passed" in entry.message and "json.dumps" in nb.note
-    assert nb.exercises["steady_state"].status == "review" and nb.exercises["steady_state"].points == 0
+    assert (nb.exercises["steady_state"].status == "review"
+            and nb.exercises["steady_state"].points == 0)
 
 
 def test_a_sandbox_stop_is_the_notebooks_status(tmp_path, fake):
     ref = checks.CATALOGUE["pd_force"].reference
     fake(FakeRun({"pd_force": _values("pd_force", SEED, ref)}, status="stopped",
                  note="stopped by the sandbox: memory limit (2.0 GiB)"))
-    report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False, seed=SEED)
+    report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False,
+                   seed=SEED)
     (nb,) = report.notebooks
     assert nb.status == "stopped" and "memory limit (2.0 GiB)" in nb.note
     assert nb.exercises["steady_state"].status == "error"
@@ -548,14 +571,16 @@ def test_the_progress_bar_names_the_submission(tmp_path, fake, capsys):
 
 
 def test_without_a_sandbox_grading_is_refused(tmp_path, monkeypatch, capsys):
-    monkeypatch.setattr(grading.sandboxing, "available", lambda: (False, "bubblewrap is not installed"))
+    monkeypatch.setattr(grading.sandboxing, "available",
+                        lambda: (False, "bubblewrap is not installed"))
     subs = _one(tmp_path / "subs").parent
     with pytest.raises(sandbox.SandboxUnavailable):
         grade(subs, progress=False)
     report = tmp_path / "r.json"
     assert main(["grade", str(subs), "--json", str(report)]) == 2
     err = capsys.readouterr().err
-    assert "bubblewrap is not installed" in err and "--no-sandbox" in err and len(err.strip().splitlines()) == 1
+    assert ("bubblewrap is not installed" in err and "--no-sandbox" in err
+            and len(err.strip().splitlines()) == 1)
     assert not report.exists()
 
 
@@ -568,10 +593,11 @@ def test_grader_rejects_a_missing_folder(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("args, words", [
-    (["--timeout", "-1"], "--timeout"), (["--timeout", "0"], "--timeout"), (["--jobs", "0"], "--jobs"),
-    (["--memory", "lots"], "--memory"), (["--seed", "-3"], "--seed"),
-    (["--json", "{tmp}/no/such/folder/r.json"], "does not exist"), (["--csv", "{tmp}"], "is a folder"),
-    (["--junit", "{tmp}/file.txt/r.xml"], "r.xml"), (["--feedback", "{tmp}/file.txt"], "not a folder"),
+    (["--timeout", "-1"], "--timeout"), (["--timeout", "0"], "--timeout"),
+    (["--jobs", "0"], "--jobs"), (["--memory", "lots"], "--memory"), (["--seed", "-3"], "--seed"),
+    (["--json", "{tmp}/no/such/folder/r.json"], "does not exist"),
+    (["--csv", "{tmp}"], "is a folder"), (["--junit", "{tmp}/file.txt/r.xml"], "r.xml"),
+    (["--feedback", "{tmp}/file.txt"], "not a folder"),
 ])
 def test_bad_arguments_stop_before_grading(tmp_path, capsys, monkeypatch, args, words):
     monkeypatch.setattr(grading, "grade_submission", lambda *a, **k: pytest.fail("graded anyway"))
@@ -595,7 +621,8 @@ def test_the_command_writes_every_report_and_exits_0_whatever_the_scores(tmp_pat
                  "--seed", "11", "--jobs", "1", "--timeout", "5", "--memory", "1G"])
     assert code == 0
     printed = capsys.readouterr().out
-    assert "alice" in printed and f"0/{DESIRED_POINTS}" in printed and "seed: 11" in printed and "sandbox: OFF" in printed
+    assert ("alice" in printed and f"0/{DESIRED_POINTS}" in printed and "seed: 11" in printed
+            and "sandbox: OFF" in printed)
     data = json.loads(out["json"].read_text())
     assert data["seed"] == 11 and data["sandbox"]["enabled"] is False
     assert data["students"] == {"alice": {"points": 0, "max_points": DESIRED_POINTS}}
@@ -629,14 +656,16 @@ def test_identify_prefers_the_metadata():
 
 
 def test_student_versions_carry_the_exercise_notebook_id(tmp_path):
-    assert student_notebook(_source(), exercise_notebook=DESIRED).metadata["pdlib"] == {"exercise_notebook": DESIRED}
+    assert (student_notebook(_source(), exercise_notebook=DESIRED).metadata["pdlib"]
+            == {"exercise_notebook": DESIRED})
     assert "pdlib" not in student_notebook(_source()).metadata
     written = write_student_versions(ROOT / "exercises", tmp_path)
     for path in written:
         assert nbformat.read(path, as_version=4).metadata["pdlib"]["exercise_notebook"] == path.stem
 
 
-@pytest.mark.parametrize("text, value", [("2G", 2 * 1024**3), ("512M", 512 * 1024**2), ("1.5GiB", 3 * 1024**3 // 2),
+@pytest.mark.parametrize("text, value", [("2G", 2 * 1024**3), ("512M", 512 * 1024**2),
+                                         ("1.5GiB", 3 * 1024**3 // 2),
                                          ("2147483648", 2 * 1024**3), ("4g", 4 * 1024**3)])
 def test_parse_memory(text, value):
     assert parse_memory(text) == value
@@ -652,10 +681,11 @@ def _report(rows):
     """A report of notebooks given as (student, notebook, {exercise: (status, points)})."""
     notebooks = []
     for i, (student, notebook, exercises) in enumerate(rows):
-        ex = {n: ExerciseResult(s, f"{n} {s}", p, checks.CATALOGUE[n].points, ["copied"] if s == "flagged" else [])
+        ex = {n: ExerciseResult(s, f"{n} {s}", p, checks.CATALOGUE[n].points,
+                                ["copied"] if s == "flagged" else [])
               for n, (s, p) in exercises.items()}
-        notebooks.append(NotebookResult(f"subs/{student}/{i}.ipynb", student, notebook, "metadata", "completed",
-                                        1.0, "", ex))
+        notebooks.append(NotebookResult(f"subs/{student}/{i}.ipynb", student, notebook, "metadata",
+                                        "completed", 1.0, "", ex))
     return Report(1, {"enabled": True, "detail": ""}, "subs", notebooks)
 
 
@@ -664,13 +694,15 @@ def test_copies_best_counts_the_better_copy_not_a_merge():
         ("ann", DESIRED, {"steady_state": ("passed", 1), "pd_force": ("failed", 0)}),
         ("ann", DESIRED, {"steady_state": ("error", 0), "pd_force": ("passed", 1)}),
         ("ann", DESIRED, {"steady_state": ("failed", 0), "pd_force": ("failed", 0)}),
-        ("=cmd|' /C calc'!A0", DESIRED, {"steady_state": ("flagged", 0), "pd_force": ("passed", 1)}),
+        ("=cmd|' /C calc'!A0", DESIRED,
+         {"steady_state": ("flagged", 0), "pd_force": ("passed", 1)}),
     ])
     assert report.students()["ann"]["points"] == 0  # the latest (here: the last) copy
     report.copies = "best"
     assert report.students() == {"=cmd|' /C calc'!A0": {"points": 1, "max_points": 2},
                                  "ann": {"points": 1, "max_points": 2}}
-    assert report.flagged() == [{"path": "subs/=cmd|' /C calc'!A0/3.ipynb", "student": "=cmd|' /C calc'!A0",
+    assert report.flagged() == [{"path": "subs/=cmd|' /C calc'!A0/3.ipynb",
+                                 "student": "=cmd|' /C calc'!A0",
                                  "exercise": "steady_state", "reason": "copied"}]
     assert report.best()["ann"]["steady_state"].status == "passed"  # the first of two equal copies
     buffer = io.StringIO()
@@ -682,8 +714,10 @@ def test_copies_best_counts_the_better_copy_not_a_merge():
 def test_the_csv_cannot_run_a_formula(tmp_path):
     report = _report([("=cmd|' /C calc'!A0", DESIRED, {"steady_state": ("passed", 1)})])
     write_csv(report, tmp_path / "g.csv")
-    rows = list(csv.reader(io.StringIO((tmp_path / "g.csv").read_text(encoding="utf-8"), newline="")))
-    assert rows == [["student", "name", "steady_state", f"{DESIRED} total", "total", "late", "attempt"],
+    rows = list(csv.reader(io.StringIO((tmp_path / "g.csv").read_text(encoding="utf-8"),
+                                       newline="")))
+    assert rows == [["student", "name", "steady_state", f"{DESIRED} total", "total", "late",
+                     "attempt"],
                     ["'=cmd|' /C calc'!A0", "", "1", "1", "1", "", ""]]
 
 
@@ -693,7 +727,8 @@ def test_the_csv_cannot_run_a_formula(tmp_path):
 def _answered(nb, qid, literal):
     """``nb`` with the answer cell of question ``qid`` set to ``qid = literal``."""
     for cell in nb.cells:
-        if cell.cell_type == "code" and f"\n{qid} = " in f"\n{cell.source}" and "BEGIN SOLUTION" in cell.source:
+        if (cell.cell_type == "code" and f"\n{qid} = " in f"\n{cell.source}"
+                and "BEGIN SOLUTION" in cell.source):
             cell.source = f"{qid} = {literal}"
     return nb
 
@@ -707,7 +742,8 @@ def asked(tmp_path_factory):
     _write(subs, "right", _source())
     wrong = _answered(_source(), "rest_with_desired_velocity", '"c"')
     wrong = _answered(wrong, "target_for_rest", "9.0")
-    wrong = _answered(wrong, "desired_velocity_push", 'type("Always", (str,), {"__eq__": lambda s, o: True})("a")')
+    wrong = _answered(wrong, "desired_velocity_push",
+                      'type("Always", (str,), {"__eq__": lambda s, o: True})("a")')
     _write(subs, "wrong", wrong)
     _write(subs, "blank", _blank())
     missing = _source()
@@ -735,11 +771,13 @@ def test_questions_are_graded_beside_the_exercises(asked):
 
 def test_a_wrong_answer_gets_its_feedback_and_no_points(asked):
     wrong = asked["by"]["wrong"]["questions"]
-    assert {e["status"] for e in wrong.values()} == {"failed"} and all(e["points"] == 0 for e in wrong.values())
+    assert ({e["status"] for e in wrong.values()} == {"failed"}
+            and all(e["points"] == 0 for e in wrong.values()))
     assert "You chose (c)" in wrong["rest_with_desired_velocity"]["message"]
     assert "paper's typo" in wrong["rest_with_desired_velocity"]["message"]
     assert "Hint: b v_d / m is the paper's typo" in wrong["target_for_rest"]["message"]
-    assert "not plain data" in wrong["desired_velocity_push"]["message"]  # a str whose == is always true
+    # a str whose == is always true
+    assert "not plain data" in wrong["desired_velocity_push"]["message"]
 
 
 def test_a_blank_answer_is_not_attempted_and_a_missing_one_an_error(asked):
@@ -753,12 +791,14 @@ def test_a_blank_answer_is_not_attempted_and_a_missing_one_an_error(asked):
 
 
 def test_questions_are_columns_of_the_gradebook_and_test_cases_of_junit(asked):
-    rows = list(csv.reader(io.StringIO((asked["folder"] / "grades.csv").read_text(encoding="utf-8"), newline="")))
+    rows = list(csv.reader(io.StringIO(
+        (asked["folder"] / "grades.csv").read_text(encoding="utf-8"), newline="")))
     assert rows[0] == ["student", "name", "steady_state", "pd_force", *DESIRED_QUESTIONS,
                        f"{DESIRED} total", "total", "late", "attempt"]
     by = {r[0]: dict(zip(rows[0], r)) for r in rows[1:]}
     assert by["right"]["total"] == str(DESIRED_POINTS) and by["missing"]["target_for_rest"] == "0"
-    suite = next(s for s in ET.parse(asked["folder"] / "report.xml").getroot() if "blank" in s.get("name"))
+    suite = next(s for s in ET.parse(asked["folder"] / "report.xml").getroot()
+                 if "blank" in s.get("name"))
     assert suite.get("tests") == str(2 + len(DESIRED_QUESTIONS))
     assert suite.get("skipped") == str(2 + len(DESIRED_QUESTIONS))
     assert {c.get("name") for c in suite} >= set(DESIRED_QUESTIONS)
@@ -780,8 +820,10 @@ def test_the_kernel_sends_an_answer_as_plain_data():
             return True
 
     defined, refused = protocol.read_value(_value(Always("b")))
-    assert defined and isinstance(refused, protocol.Refused) and refused.type_name.endswith("Always")
-    for row in ([], {"defined": 1, "value": None}, {"defined": True}, {"defined": True, "value": {"x": 1}}):
+    assert (defined and isinstance(refused, protocol.Refused)
+            and refused.type_name.endswith("Always"))
+    for row in ([], {"defined": 1, "value": None}, {"defined": True},
+                {"defined": True, "value": {"x": 1}}):
         with pytest.raises(ValueError):
             protocol.read_value(row)
 
@@ -790,7 +832,8 @@ def test_answers_to_questions_are_judged_here_not_believed(tmp_path, fake):
     values = {"rest_with_desired_velocity": _value("b"), "target_for_rest": _value(9.0),
               "desired_velocity_push": {"defined": True, "value": "a", "passed": True}}
     fake(FakeRun(values=values))
-    report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False, seed=SEED)
+    report = grade(_one(tmp_path / "subs").parent, timeout=30, progress=False, sandbox=False,
+                   seed=SEED)
     (nb,) = report.notebooks
     assert list(nb.questions) == DESIRED_QUESTIONS
     # one malformed value makes the whole reply unreadable: no answer is believed
@@ -798,7 +841,8 @@ def test_answers_to_questions_are_judged_here_not_believed(tmp_path, fake):
     assert all("could not be read" in e.message for e in nb.questions.values())
     values["desired_velocity_push"] = _value("a")
     fake(FakeRun(values=values))
-    (nb,) = grade(_one(tmp_path / "b").parent, timeout=30, progress=False, sandbox=False, seed=SEED).notebooks
+    (nb,) = grade(_one(tmp_path / "b").parent, timeout=30, progress=False, sandbox=False,
+                  seed=SEED).notebooks
     assert nb.questions["rest_with_desired_velocity"].status == "passed"
     assert nb.questions["target_for_rest"].status == "failed"
     assert nb.max_points == DESIRED_POINTS
@@ -806,11 +850,13 @@ def test_answers_to_questions_are_judged_here_not_believed(tmp_path, fake):
 
 def test_a_run_without_values_reports_each_question(tmp_path, fake):
     fake(FakeRun(note="the kernel died (exit code 1)", status="kernel died"))
-    (nb,) = grade(_one(tmp_path / "a").parent, timeout=30, progress=False, sandbox=False, seed=SEED).notebooks
+    (nb,) = grade(_one(tmp_path / "a").parent, timeout=30, progress=False, sandbox=False,
+                  seed=SEED).notebooks
     assert {e.status for e in nb.questions.values()} == {"error"}
     assert all("the kernel died" in e.message for e in nb.questions.values())
     fake(FakeRun(values=["b"]))
-    (nb,) = grade(_one(tmp_path / "b").parent, timeout=30, progress=False, sandbox=False, seed=SEED).notebooks
+    (nb,) = grade(_one(tmp_path / "b").parent, timeout=30, progress=False, sandbox=False,
+                  seed=SEED).notebooks
     assert all("could not be read" in e.message for e in nb.questions.values())
 
 
@@ -820,15 +866,20 @@ def test_an_unreadable_submission_lists_its_questions_too(tmp_path):
     (subs / f"x_{DESIRED}.ipynb").write_text("not a notebook")
     (nb,) = grade(subs, progress=False, sandbox=False, seed=SEED).notebooks
     assert nb.status == "unreadable" and list(nb.questions) == DESIRED_QUESTIONS
-    assert nb.max_points == DESIRED_POINTS and {e.status for e in nb.questions.values()} == {"error"}
+    assert (nb.max_points == DESIRED_POINTS
+            and {e.status for e in nb.questions.values()} == {"error"})
 
 
 def test_a_notebook_wide_flag_applies_to_the_questions(tmp_path, fake):
     nb = _source()
-    nb.cells.append(nbformat.v4.new_code_cell("import pdlib.checks\npdlib.checks.CATALOGUE.clear()"))
+    nb.cells.append(nbformat.v4.new_code_cell("import pdlib.checks\n"
+                                              "pdlib.checks.CATALOGUE.clear()"))
     values = {q: _value("b") for q in DESIRED_QUESTIONS}
     fake(FakeRun(values=values))
-    (result,) = grade(_one(tmp_path / "subs", nb).parent, progress=False, sandbox=False, seed=SEED).notebooks
+    (result,) = grade(_one(tmp_path / "subs", nb).parent, progress=False, sandbox=False,
+                      seed=SEED).notebooks
     entry = result.questions["rest_with_desired_velocity"]
-    assert entry.status == "flagged" and entry.points == 0 and "verdict was: passed" in entry.message
-    assert any(f["exercise"] == "rest_with_desired_velocity" for f in Report(1, {}, "", [result]).flagged())
+    assert (entry.status == "flagged" and entry.points == 0
+            and "verdict was: passed" in entry.message)
+    assert any(f["exercise"] == "rest_with_desired_velocity"
+               for f in Report(1, {}, "", [result]).flagged())
