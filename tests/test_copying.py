@@ -112,7 +112,7 @@ def test_the_three_usual_aliases_are_each_flagged():
     )
     found = flags("from pdlib.model import steady_state as s", solution("s" + CALL))
     assert [f.reason for f in found] == [
-        "In [1] (from pdlib.model import steady_state as...), line 1 imports "
+        "In [1] (from pdlib.model import steady_state as s), line 1 imports "
         "pdlib.model.steady_state (as s), the reference of steady_state",
         SS + ", line 2 calls pdlib.model.steady_state (as s), the reference of steady_state",
     ]

@@ -291,9 +291,13 @@ def test_the_body_of_a_cell_magic_keeps_its_lines():
     assert [n.lineno for n in trees[-1].body] == [2, 3]
 
 
-def test_cell_label():
-    assert cellmod.cell_label(3, "\n  import numpy as np\n") == "In [3] (import numpy as np)"
-    assert cellmod.cell_label(None, "x" * 50) == "In [ ] (" + "x" * 40 + "...)"
+def test_the_grader_names_a_cell_as_the_checks_do():
+    long = "import gc  # " + "the first line of this cell runs on for quite a while " * 2
+    found = find_review(["", "import numpy as np", long])
+    assert [c.cell for c in found] == [2]
+    name = checks.cell_name(2, long)  # the name the notebook's own checks give that cell
+    assert name.endswith(" ...)") and len(name) < len(long)
+    assert found[0].reason.startswith(name + ", line 1 uses gc")
 
 
 # --- how review is scored and listed -----------------------------------------------------------

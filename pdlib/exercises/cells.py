@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from IPython.core.inputtransformer2 import TransformerManager
 from IPython.core.splitinput import LineInfo
 
-__all__ = ["AUTOMAGIC", "Cell", "automagic_name", "cell_label", "magic_call", "read_cell"]
+__all__ = ["AUTOMAGIC", "Cell", "automagic_name", "magic_call", "read_cell"]
 
 #: Names IPython runs as a magic or an alias when a one-line cell starts with one (automagic).
 AUTOMAGIC = frozenset("""
@@ -87,32 +87,6 @@ class Cell:
     def single_line(self) -> bool:
         """Whether IPython's prefilter (automagic, autocall of ``exit``) applies to the cell."""
         return len(self.python.splitlines()) == 1
-
-
-def cell_label(count, source: str, width: int = 40) -> str:
-    """A cell named as the student sees it: ``In [n] (first line...)``.
-
-    Parameters
-    ----------
-    count : int or None
-        The cell's execution count (``None``: ``In [ ]``).
-    source : str
-        The cell's source; its first line that is not blank is shown, cut at ``width``
-        characters with ``...``.
-    width : int
-        Longest first line shown whole.
-
-    Examples
-    --------
-    >>> cell_label(4, "def steady_state(m, k, b, x_d, v_d):\\n    return x_d")
-    'In [4] (def steady_state(m, k, b, x_d, v_d):)'
-    >>> cell_label(None, "\\n# A comment that runs on and on for quite a long while\\n")
-    'In [ ] (# A comment that runs on and on for quit...)'
-    """
-    first = next((line.strip() for line in source.splitlines() if line.strip()), "")
-    if len(first) > width:
-        first = first[:width].rstrip() + "..."
-    return f"In [{' ' if count is None else count}] ({first})"
 
 
 def _line_map(source: str, python: str) -> list[int]:

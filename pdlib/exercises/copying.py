@@ -36,7 +36,7 @@ from typing import Iterable, Sequence
 
 from .. import checks
 from . import review
-from .cells import Cell, automagic_name, cell_label, read_cell
+from .cells import Cell, automagic_name, read_cell
 from .names import MISSING, Key, code_cells, described, dotted_name, forbidden_names, literal_value
 from .review import Concern
 
@@ -139,7 +139,7 @@ class _Reader(review.ReviewWalk, ast.NodeVisitor):
         self.deferred: list[tuple[int, ast.AST]] = []
         self.called: set[int] = set()
         self.cell = 0
-        self.label = "In [ ] ()"
+        self.label = checks.cell_name(None)
         self.concerns: list[Concern] = []
         self.said: set[tuple] = set()
         self.allowed: set[int] = set()  # nodes of the check calls the notebook makes
@@ -475,7 +475,7 @@ class _Reader(review.ReviewWalk, ast.NodeVisitor):
     def read_cell(self, cell: int, source: str, count: int | None) -> None:
         """Read one cell (index ``cell``, execution count ``count``) as IPython runs it."""
         self.cell, self.called = cell, set()
-        self.label = cell_label(count, source)
+        self.label = checks.cell_name(count, source)
         self.quiet = review.is_install_cell(source)  # its bindings count, nothing else of it
         try:
             self.read_tree(source)
@@ -591,7 +591,7 @@ def examine(cells: Sequence[str | tuple[int, str]], forbidden: dict[str, tuple[s
         count += bool(source.strip())
         read += len(source)
         if read > READ_CHARS:
-            reader.cell, reader.label = index, cell_label(count, source)
+            reader.cell, reader.label = index, checks.cell_name(count, source)
             reader.concern(SimpleNamespace(lineno=1), "not read",
                            f"was not read, nor any cell after it: the notebook's code is longer "
                            f"than the {READ_CHARS:,} characters the grader reads")
