@@ -315,8 +315,28 @@ def _is_library(filename: str) -> bool:
     return path.startswith(_PDLIB) or path.startswith(_LIBRARY)
 
 
-def _execution_count(filename: str, lineno: int, code: str) -> int:
-    """The ``[n]`` of the notebook cell whose line ``lineno`` reads ``code`` (0 if unknown)."""
+def cell_of_line(lineno: int, code: str) -> int:
+    """The ``[n]`` of the latest cell of this kernel whose line ``lineno`` reads ``code``, or 0.
+
+    Parameters
+    ----------
+    lineno : int
+        The line within its cell (from 1), as a traceback gives it.
+    code : str
+        The text of that line; compared without the spaces around it.
+
+    Returns
+    -------
+    int
+        The execution count of the latest cell in IPython's input history whose line
+        ``lineno`` is ``code``; 0 outside IPython, for a blank ``code``, for a ``lineno``
+        below 1, or when no cell matches.
+
+    Examples
+    --------
+    >>> cell_of_line(1, "x = 1")  # outside a kernel the cell is unknown
+    0
+    """
     try:
         from IPython import get_ipython  # only inside a kernel
     except ImportError:  # pragma: no cover - IPython is installed with the book
@@ -327,7 +347,7 @@ def _execution_count(filename: str, lineno: int, code: str) -> int:
     history = shell.history_manager.input_hist_raw
     for n in range(len(history) - 1, 0, -1):
         lines = history[n].splitlines()
-        if lineno <= len(lines) and lines[lineno - 1].strip() == code.strip():
+        if 0 < lineno <= len(lines) and lines[lineno - 1].strip() == code.strip():
             return n
     return 0
 
@@ -340,7 +360,7 @@ def _raised(exc: BaseException, seconds: float) -> Outcome:
         return Outcome("raised", error=error, seconds=seconds)
     frame = frames[-1]
     code = frame.line or linecache.getline(frame.filename, frame.lineno)
-    return Outcome("raised", error=error, cell=_execution_count(frame.filename, frame.lineno, code),
+    return Outcome("raised", error=error, cell=cell_of_line(frame.lineno, code),
                    line=frame.lineno, code=code, seconds=seconds)
 
 

@@ -8,6 +8,7 @@ as a student would write it (not as the catalogue's function).
 
 import math
 import warnings
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -218,6 +219,23 @@ def test_a_cell_is_named_by_its_prompt_and_first_line():
         checks.cell_name(-1, "x")
     with pytest.raises(TypeError, match="source must be a str"):
         checks.cell_name(1, None)
+
+
+def test_a_line_is_found_in_the_latest_cell_that_has_it(monkeypatch):
+    import IPython
+
+    from pdlib.protocol import cell_of_line
+
+    history = ["", "a = 1\nb = 2", "b = 2", "c = 3"]
+    shell = SimpleNamespace(history_manager=SimpleNamespace(input_hist_raw=history))
+    monkeypatch.setattr(IPython, "get_ipython", lambda: shell)
+    assert cell_of_line(1, "  b = 2 ") == 2
+    assert cell_of_line(2, "b = 2") == 1
+    assert cell_of_line(1, "a = 2") == 0
+    assert cell_of_line(1, "  ") == 0
+    # line 0 is no line of a cell (lines[-1] would otherwise be read as the cell's last line)
+    assert cell_of_line(0, "b = 2") == 0
+    assert cell_of_line(0, "c = 3") == 0
 
 
 def test_a_duplicate_name_is_refused_across_exercises_and_questions():

@@ -16,6 +16,10 @@ Examples
 
 from __future__ import annotations
 
+from ..protocol import cell_of_line
+
+__all__ = ["FIRST_LINE_CHARS", "cell_name", "cell_of_line", "cell_source"]
+
 #: Longest first line shown in a cell's name; a longer one is cut with "...".
 FIRST_LINE_CHARS = 60
 
@@ -87,23 +91,3 @@ def cell_source(execution_count: int) -> str:
         return ""
     history = shell.history_manager.input_hist_raw
     return history[execution_count] if 0 < execution_count < len(history) else ""
-
-
-def cell_of_line(lineno: int, code: str) -> int:
-    """The ``[n]`` of the latest cell of this kernel whose line ``lineno`` reads ``code``, or 0.
-
-    Outside IPython, for a blank line, or when no cell of the history matches, 0.
-    """
-    try:
-        from IPython import get_ipython
-    except ImportError:  # pragma: no cover - IPython is installed with the book
-        return 0
-    shell = get_ipython()
-    if shell is None or not code.strip():
-        return 0
-    history = shell.history_manager.input_hist_raw
-    for n in range(len(history) - 1, 0, -1):
-        lines = history[n].splitlines()
-        if 0 < lineno <= len(lines) and lines[lineno - 1].strip() == code.strip():
-            return n
-    return 0
