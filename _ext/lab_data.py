@@ -234,20 +234,6 @@ FRAME_RATES = (30, 60, 144)
 SMOOTH_TIMES = (0.05, 0.3, 1.0, 2.5, 5e-5)
 
 
-def _snaps(xs, vs, targets, smooth_time, dt, max_speed, decay):
-    """Frames (from 1) at which the guard acted: the step taken from the run's own state with the
-    guard off differs from the run's next state."""
-    from pdlib import engines
-
-    out = []
-    for n, g in enumerate(targets):
-        x, v = engines.smooth_damp_run(xs[n], vs[n], [g], smooth_time, dt, max_speed,
-                                       decay=decay, guard=False)
-        if (x[1], v[1]) != (xs[n + 1], vs[n + 1]):
-            out.append(n + 1)
-    return out
-
-
 def smooth_damp_run_cases() -> list[dict]:
     """Arguments of ``smooth_damp_run``: several smooth times at 30, 60 and 144 Hz, from rest and
     thrown at the target (the guard fires), a speed limit that clamps, the exact decay and no
@@ -291,8 +277,11 @@ def _smooth_damp_run_golden(case):
     targets = args.pop("targets")
     x, v = engines.smooth_damp_run(args.pop("current"), args.pop("velocity"), targets,
                                    args.pop("smooth_time"), args.pop("dt"), **args)
-    snaps = _snaps(x, v, targets, case["smooth_time"], case["dt"], case.get("max_speed", np.inf),
-                   case.get("decay", "rational")) if case.get("guard", True) else []
+    snaps = []
+    if case.get("guard", True):
+        snaps = engines.guard_frames(x, v, targets, case["smooth_time"], case["dt"],
+                                     case.get("max_speed", np.inf),
+                                     decay=case.get("decay", "rational"))
     free = dict(case, max_speed=np.inf)
     xf, _ = engines.smooth_damp_run(free.pop("current"), free.pop("velocity"),
                                     free.pop("targets"), free.pop("smooth_time"), free.pop("dt"),

@@ -19,11 +19,12 @@ target, puts it on the target with zero velocity (the *overshoot guard*).
 :func:`smooth_damp` is one call, step for step as published, elementwise over arrays (as the
 engine's scalar version is per component). :func:`smooth_damp_run` repeats it over a target that
 may move, optionally with the exact exponential or without the guard, which is how the course
-takes the published algorithm apart. :func:`ramp_lag` is the distance by which the particle trails
-a target moving at constant speed, in continuous time and per frame. :func:`exp_lerp` is the
-first-order smoothing ``lerp(x, g, 1 - exp(-rate dt))`` and :func:`euler_lerp_rate_limit` the
-largest rate its explicit Euler form ``lerp(x, g, rate dt)`` tolerates.
-:func:`smooth_time_for_deadline` inverts the settling time of :mod:`pdlib.settling`.
+takes the published algorithm apart; :func:`guard_frames` lists the frames of a run at which the
+guard acted. :func:`ramp_lag` is the distance by which the particle trails a target moving at
+constant speed, in continuous time and per frame. :func:`exp_lerp` is the first-order smoothing
+``lerp(x, g, 1 - exp(-rate dt))`` and :func:`euler_lerp_rate_limit` the largest rate its explicit
+Euler form ``lerp(x, g, rate dt)`` tolerates. :func:`smooth_time_for_deadline` inverts the
+settling time of :mod:`pdlib.settling`.
 """
 
 from __future__ import annotations
@@ -234,6 +235,73 @@ def smooth_damp_run(current, velocity, targets, smooth_time, dt, max_speed=np.in
         xs.append(cur)
         vs.append(vel)
     return np.stack(xs), np.stack(vs)
+
+
+def guard_frames(positions, velocities, targets, smooth_time, dt, max_speed=np.inf, *,
+                 decay="rational"):
+    """The frames of a run of :func:`smooth_damp_run` at which the overshoot guard acted.
+
+    Frame ``n`` (from 1) is listed when the step from the run's state at frame ``n - 1``,
+    taken again with the guard off, does not land on the run's state at frame ``n``: the guard
+    changed that step (it put the particle on its target with zero velocity). A step for
+    which the guard's test holds but whose result it leaves as it was (at rest on the target)
+    is not listed.
+
+    Parameters
+    ----------
+    positions, velocities : array_like
+        The states at frames 0 to N (N >= 1) along the first axis, as :func:`smooth_damp_run`
+        returns them; of one shape.
+    targets : array_like
+        The target of each of the N steps along the first axis, or one target for all of them.
+    smooth_time, dt, max_speed : array_like
+        As in :func:`smooth_damp_run`.
+    decay : {'rational', 'exact'}, optional
+        The decay the run used (default the engine's rational one).
+
+    Returns
+    -------
+    list of int
+        The frames, in increasing order; for states with more axes, a frame is listed when
+        the guard changed any component.
+
+    Raises
+    ------
+    ValueError
+        For ``positions`` and ``velocities`` of other shapes or with fewer than two frames,
+        ``targets`` of another number of frames, an unknown ``decay``, or arguments that
+        :func:`smooth_damp` refuses.
+
+    Examples
+    --------
+    Thrown at the target fast enough to cross it in one frame, the guard stops it on frame 1:
+
+    >>> x, v = smooth_damp_run(0.0, 50.0, [1.0] * 3, 0.3, 1 / 30)
+    >>> guard_frames(x, v, 1.0, 0.3, 1 / 30)
+    [1]
+    """
+    decay = _validate.one_of("decay", decay, DECAYS)
+    xs = _validate.real_array("positions", positions)
+    vs = _validate.real_array("velocities", velocities)
+    if xs.shape != vs.shape or xs.ndim == 0 or xs.shape[0] < 2:
+        raise ValueError("positions and velocities must be the states of a run at frames 0 to N "
+                         f"(N >= 1) along the first axis, of one shape; got shapes {xs.shape} "
+                         f"and {vs.shape}")
+    steps = xs.shape[0] - 1
+    targets = _validate.real_array("targets", targets)
+    if targets.ndim == 0:
+        targets = np.broadcast_to(targets, (steps,))
+    elif targets.shape[0] != steps:
+        raise ValueError(f"targets must hold one target per step ({steps}, one fewer than the "
+                         f"frames of positions) or be one number; got shape {targets.shape}")
+    frames = []
+    for n in range(steps):
+        cur, tgt, vel, st, h, ms = _validated(xs[n], targets[n], vs[n], smooth_time, dt,
+                                              max_speed)
+        x, v = _step(cur, tgt, vel, st, h, ms, decay, False)
+        if np.any(x != xs[n + 1]) or np.any(v != vs[n + 1]):
+            frames.append(n + 1)
+    return frames
 
 
 def ramp_lag(speed, smooth_time, dt=0.0, decay="exact"):
@@ -465,5 +533,5 @@ def _with_velocity(T, eps, v0):
 
 
 __all__ = ["MIN_SMOOTH_TIME", "RATIONAL_COEFFICIENTS", "DECAYS", "LERP_LIMITS", "rational_decay",
-           "smooth_damp", "smooth_damp_run", "ramp_lag", "exp_lerp", "euler_lerp_rate_limit",
-           "smooth_time_for_deadline"]
+           "smooth_damp", "smooth_damp_run", "guard_frames", "ramp_lag", "exp_lerp",
+           "euler_lerp_rate_limit", "smooth_time_for_deadline"]

@@ -10,9 +10,10 @@ from scipy.optimize import brentq
 from pdlib import engines, steps
 
 
-def _port_float32(current, target, velocity, smooth_time, dt, max_speed=math.inf):
-    """The published SmoothDamp, line by line, in single precision (as the engine runs it)."""
-    f = np.float32
+def _port(current, target, velocity, smooth_time, dt, max_speed=math.inf, *, f=np.float32,
+          guard=True):
+    """The published SmoothDamp, line by line, in the number type ``f`` (by default single
+    precision, as the engine runs it), the overshoot guard optional."""
     current, target, velocity = f(current), f(target), f(velocity)
     smooth_time, dt, max_speed = f(smooth_time), f(dt), f(max_speed)
     smooth_time = max(f(0.0001), smooth_time)
@@ -27,7 +28,7 @@ def _port_float32(current, target, velocity, smooth_time, dt, max_speed=math.inf
     temp = (velocity + omega * change) * dt
     velocity = (velocity - omega * temp) * exp
     output = target + (change + temp) * exp
-    if (original_to - current > f(0.0)) == (output > original_to):
+    if guard and (original_to - current > f(0.0)) == (output > original_to):
         output = original_to
         velocity = (output - original_to) / dt
     return float(output), float(velocity)
@@ -46,7 +47,7 @@ def test_smooth_damp_matches_a_float32_port_of_the_published_code():
     guarded = 0
     for call in _random_calls(rng, 400):
         x, v = engines.smooth_damp(**call)
-        x32, v32 = _port_float32(**call)
+        x32, v32 = _port(**call)
         assert x == pytest.approx(x32, abs=2e-6, rel=2e-6), call
         assert v == pytest.approx(v32, abs=2e-5, rel=2e-6), call
         guarded += v == 0.0
@@ -94,6 +95,56 @@ def test_the_guard_snaps_onto_the_target_with_zero_velocity():
     assert (x, v) == (1.0, 0.0)
     xs, _ = engines.smooth_damp_run(0.0, 50.0, np.ones(1), 0.3, 1 / 30, guard=False)
     assert xs[-1] > 1.0
+
+
+def _guard_frames_by_hand(current, velocity, targets, smooth_time, dt, max_speed):
+    """Walk the run with the port in Python floats (double precision), noting each frame whose
+    guarded step differs from the free step taken from the same state."""
+    frames = []
+    for n, g in enumerate(targets, start=1):
+        free = _port(current, g, velocity, smooth_time, dt, max_speed, f=float, guard=False)
+        current, velocity = _port(current, g, velocity, smooth_time, dt, max_speed, f=float)
+        if (current, velocity) != free:
+            frames.append(n)
+    return frames
+
+
+@pytest.mark.parametrize("hz", [30, 60, 144])
+def test_guard_frames_are_those_a_walk_of_the_published_code_finds(hz):
+    dt, frames = 1.0 / hz, 2 * hz
+    t = np.arange(1, frames + 1) * dt
+    runs = [  # (current, velocity, targets, smooth_time, max_speed)
+        (1.0, -12.0, np.zeros(frames), 0.3, math.inf),  # thrown at the target: one snap
+        (-1.0, 20.0, np.zeros(frames), 0.5, math.inf),
+        (1.0, 0.0, np.zeros(frames), 0.3, math.inf),  # from rest: the guard never acts
+        (0.5, 0.0, np.full(frames, 0.5), 0.3, math.inf),  # at rest on the target: its test
+        # holds every frame, yet it changes nothing
+        (0.0, 0.0, np.repeat([1.0, -1.0, 0.5, 2.0], -(-frames // 4))[:frames], 0.05, math.inf),
+        (0.0, 0.0, np.sin(2.0 * np.pi * t), 0.1, 5.0),  # a swing, the clamp acting
+        (0.0, 8.0, 2.0 * t, 1.0, 3.0),
+    ]
+    found = 0
+    for current, velocity, targets, smooth_time, max_speed in runs:
+        expected = _guard_frames_by_hand(current, velocity, targets.tolist(), smooth_time, dt,
+                                         max_speed)
+        xs, vs = engines.smooth_damp_run(current, velocity, targets, smooth_time, dt, max_speed)
+        assert engines.guard_frames(xs, vs, targets, smooth_time, dt, max_speed) == expected
+        for n in expected:  # each listed frame is a snap onto that frame's target
+            assert (xs[n], vs[n]) == (targets[n - 1], 0.0)
+        found += len(expected)
+    # the throw is snapped once, after which it rests on the target
+    assert len(_guard_frames_by_hand(1.0, -12.0, [0.0] * frames, 0.3, dt, math.inf)) == 1
+    assert _guard_frames_by_hand(0.5, 0.0, [0.5] * frames, 0.3, dt, math.inf) == []
+    assert found >= 3  # the guard was exercised, in more than one run
+
+
+def test_guard_frames_reads_a_run_of_the_exact_decay_and_of_many_particles():
+    x0, v0 = np.array([1.0, 1.0, -1.0]), np.array([-50.0, 0.0, 0.0])
+    xs, vs = engines.smooth_damp_run(x0, v0, np.zeros((20, 3)), 0.3, 1 / 30, decay="exact")
+    assert engines.guard_frames(xs, vs, 0.0, 0.3, 1 / 30, decay="exact") == [1]
+    assert engines.guard_frames(xs[:, 1:], vs[:, 1:], 0.0, 0.3, 1 / 30, decay="exact") == []
+    # read with the wrong decay, the run's every step looks changed
+    assert engines.guard_frames(xs[:, 1:], vs[:, 1:], 0.0, 0.3, 1 / 30) == list(range(1, 21))
 
 
 def test_the_clamp_limits_the_distance_seen():
@@ -181,6 +232,10 @@ def test_smooth_time_for_deadline_against_brentq(T, eps, v0, continuous):
     (lambda: engines.smooth_damp(np.nan, 1, 0, 0.3, 0.1), "current must be finite"),
     (lambda: engines.smooth_damp_run(0, 0, [], 0.3, 0.1), "targets must hold one target"),
     (lambda: engines.smooth_damp_run(0, 0, [1], 0.3, 0.1, decay="pade"), "decay must be one of"),
+    (lambda: engines.guard_frames([0.0], [0.0], 1.0, 0.3, 0.1), "at frames 0 to N"),
+    (lambda: engines.guard_frames([0, 1], [0, 1, 2], 1, 0.3, 0.1), "of one shape"),
+    (lambda: engines.guard_frames([0, 1, 2], [0, 1, 2], [1], 0.3, 0.1), "one target per step"),
+    (lambda: engines.guard_frames([0, 1], [0, 1], 1, 0.3, 0.1, decay="pade"), "decay must be"),
     (lambda: engines.exp_lerp(0, 1, 1, -1), "dt must be > 0"),
     (lambda: engines.smooth_time_for_deadline(1.0, 1.5), "eps must be < 1"),
     (lambda: engines.smooth_time_for_deadline(0.0, 0.1), "T must be > 0"),

@@ -414,19 +414,6 @@ def test_full_lab_switches_to_a_keyframed_target(lab):
     assert log.console_errors == []
 
 
-def guard_frames(x, v, x_d, smooth_time, dt):
-    """Frames at which the guard changed SmoothDamp's step: the step from the run's own state,
-    taken again with the guard off, lands elsewhere."""
-    from pdlib import engines
-
-    frames = []
-    for n in range(len(x) - 1):
-        xs, vs = engines.smooth_damp_run(x[n], v[n], [x_d], smooth_time, dt, guard=False)
-        if (xs[1], vs[1]) != (x[n + 1], v[n + 1]):
-            frames.append(n + 1)
-    return frames
-
-
 def test_smoothdamp_mode_runs_pdlib_engines_against_the_exact_critically_damped_motion(lab):
     from pdlib import engines
 
@@ -458,7 +445,7 @@ def test_smoothdamp_mode_runs_pdlib_engines_against_the_exact_critically_damped_
         assert float(field(root, "settle-exact").get_attribute("data-value")) == pytest.approx(
             exact, rel=1e-9
         )
-        snaps = guard_frames(x, v, p["x_d"], p["smooth_time"], p["dt"]) if guard else []
+        snaps = engines.guard_frames(x, v, p["x_d"], p["smooth_time"], p["dt"]) if guard else []
         assert sim["snaps"] == snaps
         return p, sim
 
