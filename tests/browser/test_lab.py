@@ -53,6 +53,27 @@ def press_and_wait(page, root, slider, key):
     page.wait_for_function("el => el.dataset.shown === el.value", arg=slider.element_handle())
 
 
+def keyframed_reference(p, keys, steps):
+    """pdlib's run of ``steps`` steps of a lab's parameters ``p``, its target held at each of
+    the ``keys`` for ``p["hold"]`` seconds (the last one kept), and the key of every step."""
+    index = np.minimum(
+        np.floor(np.arange(steps) * p["dt"] / p["hold"] + 1e-9), len(keys) - 1
+    ).astype(int)
+    ref = pdlib.simulate(
+        p["m"],
+        p["k"],
+        p["b"],
+        p["x0"],
+        p["v0"],
+        p["dt"],
+        steps,
+        p["method"],
+        x_d=np.asarray(keys)[index],
+        v_d=p["v_d"],
+    )
+    return ref, index
+
+
 def test_keyboard_moves_damping_across_critical_and_the_regime_follows(lab):
     page, _ = lab
     root = page.locator("div.pdlab").first
@@ -338,22 +359,7 @@ def test_many_labs_of_every_preset_on_one_page(lab):
     sim = tracking.evaluate(
         "el => ({x: Array.from(el.pdlab.sim.x), v: Array.from(el.pdlab.sim.v)})"
     )
-    steps = len(sim["x"]) - 1
-    index = np.minimum(
-        np.floor(np.arange(steps) * p["dt"] / p["hold"] + 1e-9), len(keys) - 1
-    ).astype(int)
-    ref = pdlib.simulate(
-        p["m"],
-        p["k"],
-        p["b"],
-        p["x0"],
-        p["v0"],
-        p["dt"],
-        steps,
-        p["method"],
-        x_d=np.asarray(keys)[index],
-        v_d=p["v_d"],
-    )
+    ref, index = keyframed_reference(p, keys, len(sim["x"]) - 1)
     assert relative_error(sim["x"], ref.x) <= TOL and relative_error(sim["v"], ref.v) <= TOL
     assert len(set(index)) == len(keys)
     # data-* attributes set a lab's starting values
@@ -394,22 +400,7 @@ def test_full_lab_switches_to_a_keyframed_target(lab):
     press_and_wait(page, root, hold, "ArrowLeft")
     p = params(page, root)
     sim = root.evaluate("el => Array.from(el.pdlab.sim.x)")
-    steps = len(sim) - 1
-    index = np.minimum(
-        np.floor(np.arange(steps) * p["dt"] / p["hold"] + 1e-9), len(keys) - 1
-    ).astype(int)
-    ref = pdlib.simulate(
-        p["m"],
-        p["k"],
-        p["b"],
-        p["x0"],
-        p["v0"],
-        p["dt"],
-        steps,
-        p["method"],
-        x_d=np.asarray(keys)[index],
-        v_d=p["v_d"],
-    )
+    ref, _ = keyframed_reference(p, keys, len(sim) - 1)
     assert relative_error(sim, ref.x) <= TOL
     assert log.console_errors == []
 
