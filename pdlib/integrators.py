@@ -16,19 +16,10 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _validate
+from . import steps as _steps
 from .stability import instability_message, is_stable_unchecked
-from .steps import (
-    METHODS,
-    STEPS,
-    UpdateCoefficients,
-    check_method,
-    exact_step,
-    explicit_euler_step,
-    rk4_step,
-    semi_implicit_euler_step,
-    stable_pd_step,
-    update_coefficients,
-)
+from .steps import *  # noqa: F403 - every name of the steps' __all__ is importable from here
+from .steps import check_method, update_coefficients
 
 
 class Trajectory(NamedTuple):
@@ -189,18 +180,4 @@ def _run(coef, x0, v0, drive_x, drive_v, moving, steps):
     return x, v
 
 
-__all__ = [
-    "STEPS",
-    "METHODS",
-    "check_method",
-    "UpdateCoefficients",
-    "update_coefficients",
-    "explicit_euler_step",
-    "semi_implicit_euler_step",
-    "rk4_step",
-    "stable_pd_step",
-    "exact_step",
-    "Trajectory",
-    "simulate",
-    "simulate_unchecked",
-]
+__all__ = [*_steps.__all__, "Trajectory", "simulate", "simulate_unchecked"]
