@@ -24,6 +24,18 @@ def _ref_computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g):
     return float(pendulum.computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g))
 
 
+def _gravity_torque(angle, m, length, g):
+    """The torque that holds the pendulum still at ``angle``: ``m g l sin(angle)``."""
+    return float(pendulum.inverse_dynamics(angle, 0.0, m, length, g))
+
+
+def _gravity_at(angle, q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g):
+    """The computed torque with its gravity term taken at ``angle`` rather than at ``q``."""
+    return _ref_computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, 0.0) + (
+        _gravity_torque(angle, m, length, g)
+    )
+
+
 def _cases_computed_torque(rng):
     out = [
         case(
@@ -95,8 +107,8 @@ computed_torque = register(
         mistakes=[
             Mistake(
                 "no gravity compensation",
-                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: (
-                    m * length * length * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q))
+                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: _ref_computed_torque(
+                    q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, 0.0
                 ),
                 "missing gravity compensation: without + m g l sin(q) the pendulum sags below its "
                 "reference, and the error no longer obeys e'' + kd e' + kp e = 0.",
@@ -111,18 +123,16 @@ computed_torque = register(
             ),
             Mistake(
                 "no feedforward",
-                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: (
-                    m * length * length * (kd * (qd_ref - qd) + kp * (q_ref - q))
-                    + m * g * length * math.sin(q)
+                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: _ref_computed_torque(
+                    q, qd, q_ref, qd_ref, 0.0, kp, kd, m, length, g
                 ),
                 "the reference acceleration qdd_ref is missing: without it the joint lags a moving "
                 "reference (feedforward, as in the tracking chapter).",
             ),
             Mistake(
                 "gravity at reference",
-                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: (
-                    m * length * length * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q))
-                    + m * g * length * math.sin(q_ref)
+                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: _gravity_at(
+                    q_ref, q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g
                 ),
                 "you compensate gravity at the reference angle; the exact law cancels the gravity "
                 "torque at the actual angle, m g l sin(q).",
@@ -130,7 +140,7 @@ computed_torque = register(
             Mistake(
                 "small angle",
                 lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: (
-                    m * length * length * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q))
+                    _ref_computed_torque(q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, 0.0)
                     + m * g * length * q
                 ),
                 "you compensate gravity with m g l q, the small-angle approximation sin q = q. It "
@@ -141,18 +151,18 @@ computed_torque = register(
             ),
             Mistake(
                 "error sign",
+                # the feedback of q_ref on q: the reference and the state swap places
                 lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: (
-                    m * length * length * (qdd_ref + kd * (qd - qd_ref) + kp * (q - q_ref))
-                    + m * g * length * math.sin(q)
+                    _ref_computed_torque(q_ref, qd_ref, q, qd, qdd_ref, kp, kd, m, length, 0.0)
+                    + _gravity_torque(q, m, length, g)
                 ),
                 "the error terms have the wrong sign: with e = q_ref - q the feedback is "
                 "kp (q_ref - q) + kd (qd_ref - qd).",
             ),
             Mistake(
                 "degrees",
-                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: (
-                    m * length * length * (qdd_ref + kd * (qd_ref - qd) + kp * (q_ref - q))
-                    + m * g * length * math.sin(math.radians(q))
+                lambda q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g: _gravity_at(
+                    math.radians(q), q, qd, q_ref, qd_ref, qdd_ref, kp, kd, m, length, g
                 ),
                 "you converted q to radians before the sine (math.radians, or * pi / 180), as if "
                 "it were in degrees. The angles here are in radians already, and math.sin takes "
