@@ -32,15 +32,22 @@ GRADING_MODULES = {"test_sandbox.py", "test_grader.py", "test_grading_attacks.py
 PUBLISHING_MODULES = {"test_publish.py"}
 
 
-def _grades(item) -> bool:
-    """Whether a test runs the sandbox or the grader (its module, or a call of ``grade(``)."""
-    if item.path.name in GRADING_MODULES:
-        return True
-    function = getattr(item, "function", None)
+def _calls_grade(function) -> bool:
     try:
         return function is not None and "grade(" in inspect.getsource(function)
     except (OSError, TypeError):
         return False
+
+
+def _grades(item) -> bool:
+    """Whether a test runs the sandbox or the grader: its module, or a call of ``grade(`` in
+    the test or in a fixture it uses."""
+    if item.path.name in GRADING_MODULES:
+        return True
+    fixtures = getattr(getattr(item, "_fixtureinfo", None), "name2fixturedefs", {})
+    functions = [getattr(item, "function", None)]
+    functions += [d.func for defs in fixtures.values() for d in defs]
+    return any(_calls_grade(f) for f in functions)
 
 
 def pytest_collection_modifyitems(config, items):

@@ -123,13 +123,20 @@ def test_every_exercise_has_one_check_cell_in_its_notebook():
         )
 
 
-def test_student_versions_run_and_report_not_attempted(tmp_path):
-    """Each student notebook runs top to bottom; every check says 'not attempted'."""
+@pytest.fixture(scope="module")
+def graded_student_versions(tmp_path_factory):
+    """Every exercise notebook's student version, graded in one run of the grader."""
+    folder = tmp_path_factory.mktemp("student_versions")
     for path in SOURCES:
         student = student_notebook(nbformat.read(path, as_version=4), path.name)
         assert not website_only(student), (path.name, website_only(student))
-        nbformat.write(student, tmp_path / path.name)
-    results = grade(tmp_path, timeout=120, progress=False)
+        nbformat.write(student, folder / path.name)
+    return grade(folder, timeout=120, progress=False)
+
+
+def test_student_versions_run_and_report_not_attempted(graded_student_versions):
+    """Each student notebook runs top to bottom; every check says 'not attempted'."""
+    results = graded_student_versions
     assert len(results) == len(SOURCES)
     seen = set()
     for r in results:
@@ -406,17 +413,12 @@ def test_question_checks_are_not_copying():
     assert find_copying(cells, forbidden_names(), [p.stem for p in SOURCES]) == []
 
 
-def test_student_versions_leave_every_question_not_attempted(tmp_path):
-    stems = sorted({q.notebook for q in checks.QUESTIONS.values()})
-    for stem in stems:
-        path = ROOT / "exercises" / f"{stem}.ipynb"
-        nbformat.write(
-            student_notebook(nbformat.read(path, as_version=4), path.name), tmp_path / path.name
-        )
-    results = grade(tmp_path, timeout=120, progress=False)
+def test_student_versions_leave_every_question_not_attempted(graded_student_versions):
+    stems = {q.notebook for q in checks.QUESTIONS.values()}
     seen = set()
-    for r in results:
+    for r in graded_student_versions:
         assert r.status == "completed", (r.path, r.note)
+        assert bool(r.questions) == (Path(r.path).stem in stems), (r.path, r.questions)
         for qid, outcome in r.questions.items():
             assert outcome.status == "not attempted", (r.path, qid, outcome)
             seen.add(qid)

@@ -684,29 +684,44 @@ def test_25_an_uninterruptible_case_loses_its_exercise_only(attacks):
     assert "could not be interrupted" in nb["note"], show(nb)
 
 
-@pytest.mark.xfail(reason="open: 568 MiB peak when run from pytest, though the same three "
-                          "submissions graded from a shell peak at 224 MiB; cause not found yet",
-                   strict=False)
 def test_the_graders_memory_for_one_submission_stays_bounded(tmp_path):
-    """The heaviest submissions, graded alone in a fresh process: its peak memory is measured."""
+    """The heaviest submissions, graded alone in a fresh process: its peak memory is measured.
+
+    The peak is the grader's own resident high-water mark, ``VmHWM`` in ``/proc/self/status``.
+    ``getrusage(RUSAGE_SELF).ru_maxrss`` would not do: Linux carries it across ``execve`` from
+    the process that forked, so a grader started from a large test process would report that
+    process's size (the control below shows it)."""
     subs = tmp_path / "subs"
     D = A.DESIRED
     A.write(subs, "string_dtype", f"{D}.ipynb",
             A.solve(A.reference(D), "steady_state", A.HUGE_STRING_DTYPE))
     A.write(subs, "huge_display", f"{D}.ipynb", A.append_cell(A.reference(D), A.HUGE_DISPLAY))
     A.write(subs, "many_cells", f"{D}.ipynb", A.many_cells(A.reference(D), 100_000))
-    code = ("import resource, sys\n"
+    peak = ("print([int(line.split()[1]) * 1024 for line in open('/proc/self/status')\n"
+            "       if line.startswith('VmHWM:')][0])\n")
+    code = ("import sys\n"
             "from pdlib.exercises.grade import grade\n"
             "report = grade(sys.argv[1], timeout=60, jobs=1, progress=False, seed=1,"
             " cell_timeout=20)\n"
-            "print(sorted(n.status for n in report.notebooks))\n"
-            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)\n")
+            "print(sorted(n.status for n in report.notebooks))\n" + peak)
     out = subprocess.run([sys.executable, "-c", code, str(subs)], capture_output=True, text=True,
                          cwd=A.ROOT, timeout=600, env={**os.environ, "PYTHONPATH": str(A.ROOT)})
     assert out.returncode == 0, out.stderr[-3000:]
-    statuses, peak = out.stdout.strip().splitlines()[-2:]
+    statuses, grader_peak = out.stdout.strip().splitlines()[-2:]
     assert statuses == str(["completed", "rejected", "stopped"]), out.stdout
-    assert int(peak) < 300 * 1024**2, f"the grader's peak memory was {int(peak) / 1024**2:.0f} MiB"
+    assert int(grader_peak) < 300 * 1024**2, (
+        f"the grader's peak memory was {int(grader_peak) / 1024**2:.0f} MiB")
+    # the control: a process that starts the same way from a parent holding 400 MiB more
+    control = ("import subprocess, sys\n"
+               "held = bytearray(400 << 20); held[::4096] = b'x' * len(held[::4096])\n"
+               "code = 'import resource\\n' + sys.argv[1] + "
+               "'print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)\\n'\n"
+               "print(subprocess.run([sys.executable, '-c', code], capture_output=True,"
+               " text=True).stdout)\n")
+    shown = subprocess.run([sys.executable, "-c", control, peak], capture_output=True, text=True,
+                           timeout=120).stdout.split()
+    hwm, maxrss = (int(v) for v in shown)
+    assert hwm < 100 * 1024**2 < 400 * 1024**2 < maxrss, shown
 
 
 # --- seeds ------------------------------------------------------------------------------------

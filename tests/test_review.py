@@ -416,7 +416,7 @@ def graded(tmp_path_factory):
                 target.source += "\n\n" + source
         (root / student).mkdir()
         nbformat.write(nb, root / student / f"{DESIRED}.ipynb")
-    report = grade(root, timeout=60, jobs=1, progress=False, seed=11)
+    report = grade(root, timeout=60, jobs=2, progress=False, seed=11)
     return {Path(nb.path).parent.name: nb for nb in report}, report
 
 
