@@ -16,7 +16,7 @@ NB_DIRS = $(strip $(foreach d,chapters appendix exercises,$(if $(shell find $(d)
 SOLUTIONS ?= 1
 JB_FLAGS := -W -n --keep-going
 
-.PHONY: all install student book pdf test test-py test-js test-nb test-public test-browser lint \
+.PHONY: all install student book pdf test test-py test-units test-js test-nb test-public test-browser lint \
 	publish serve bench clean
 
 all: book
@@ -109,8 +109,14 @@ $(PDF_STAMP): $(PUBLIC_SRC_STAMP)
 $(PDF_FILE): $(PDF_STAMP) _ext/print_pdf.py
 	$(BIN)/python _ext/print_pdf.py $(PDF_STAMP) $@
 
+PYTEST_UNITS := --doctest-modules pdlib tests --ignore=tests/browser
 test-py: install
-	$(BIN)/pytest -n 2 --dist loadgroup --doctest-modules pdlib tests --ignore=tests/browser
+	$(BIN)/pytest -n 2 --dist loadgroup $(PYTEST_UNITS)
+
+# test-py and test-nb in one pytest run on two workers: while one worker runs the grading tests
+# (one after another), the other runs the rest and the notebooks.
+test-units: install
+	$(BIN)/pytest -n 2 --dist loadgroup $(PYTEST_UNITS) $(if $(NB_DIRS),--nbval-lax $(NB_DIRS))
 
 # The lab's numeric core (_static/pdlab/core.js) under node's own test runner, against golden
 # cases written from pdlib (_ext/lab_data.py); the constants the core reads are written first.
@@ -139,13 +145,13 @@ test-browser: install
 lint: install
 	$(BIN)/ruff check .
 
-# Unit tests, the lab's core under node, every notebook under nbval, the PDF edition, the public
+# The linter, unit tests, the lab's core under node, every notebook under nbval, the PDF edition, the public
 # site checked for solutions and published, the strict build of the full site, then the sites and
 # the PDF in a browser.
 test: install
-	$(MAKE) test-py
+	$(MAKE) lint
+	$(MAKE) test-units
 	$(MAKE) test-js
-	$(MAKE) test-nb
 	@if [ -x "$${PDLIB_CHROMIUM:-/usr/bin/chromium}" ] || [ "$$PDLIB_REQUIRE_BROWSER" = 1 ]; then \
 	    $(MAKE) pdf; else echo "make pdf skipped: no Chromium (the browser tests skip too)"; fi
 	$(MAKE) test-public

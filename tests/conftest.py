@@ -51,12 +51,15 @@ def _grades(item) -> bool:
 
 
 def pytest_collection_modifyitems(config, items):
-    """Under pytest-xdist (``make test-py``: ``-n 2 --dist loadgroup``), every sandbox and
-    grading test runs on one worker, one after another, so that their limits per case and per
-    notebook are measured on a core they do not share with each other; the publishing tests run
-    on one worker too, so that their shared fixtures are built once."""
+    """Under pytest-xdist (``-n 2 --dist loadgroup``), every sandbox and grading test runs on
+    one worker, one after another, so that their limits per case and per notebook are measured
+    on a core they do not share with each other; the publishing tests run on one worker too, so
+    that their shared fixtures are built once; and each notebook that nbval runs (``make
+    test-units``) runs on one worker, its cells in order on one kernel."""
     for item in items:
-        if item.path.name in PUBLISHING_MODULES:  # its one grading test uses their fixture
+        if item.path.suffix == ".ipynb":  # nbval: a notebook's cells, in order, on one kernel
+            item.add_marker(pytest.mark.xdist_group(f"notebook {item.path}"))
+        elif item.path.name in PUBLISHING_MODULES:  # its one grading test uses their fixture
             item.add_marker(pytest.mark.xdist_group("publishing"))
         elif _grades(item):
             item.add_marker(pytest.mark.xdist_group("grading"))

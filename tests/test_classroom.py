@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from pdlib.exercises import write_student_versions
 from pdlib.exercises.__main__ import main
 from pdlib.exercises.classroom import item_passed, step_id, workflow, write_template
 from pdlib.exercises.grade import item_points, items_of
+from pdlib.exercises.student import write_student_versions
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent

@@ -8,9 +8,16 @@ import pytest
 import yaml
 
 from pdlib import checks
-from pdlib.exercises import BEGIN, END, STUB, MarkerError, strip_solutions, student_notebook
 from pdlib.exercises.copying import find_copying, forbidden_names
 from pdlib.exercises.grade import grade
+from pdlib.exercises.student import (
+    BEGIN,
+    END,
+    STUB,
+    MarkerError,
+    strip_solutions,
+    student_notebook,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCES = sorted((ROOT / "exercises").glob("*.ipynb"))
@@ -205,7 +212,7 @@ def test_the_sources_have_what_the_student_versions_must_lose():
 
 @pytest.mark.parametrize("path", SOURCES, ids=lambda p: p.name)
 def test_student_version_reads_without_the_site(path, tmp_path):
-    from pdlib.exercises import write_student_versions
+    from pdlib.exercises.student import write_student_versions
 
     nb = nbformat.read(path, as_version=4)
     first = nb.cells[0].source

@@ -24,7 +24,7 @@ from helpers import require_sandbox
 
 from pdlib import checks, protocol
 from pdlib.exercises import grade as grading
-from pdlib.exercises import kernel, sandbox, student_notebook, write_student_versions
+from pdlib.exercises import kernel, sandbox
 from pdlib.exercises.__main__ import main
 from pdlib.exercises.feedback import write_feedback
 from pdlib.exercises.grade import grade, identify, parse_memory, questions_of
@@ -37,6 +37,7 @@ from pdlib.exercises.report import (
     write_json,
     write_junit,
 )
+from pdlib.exercises.student import student_notebook, write_student_versions
 
 ROOT = Path(__file__).resolve().parents[1]
 DESIRED = "05_desired_velocity_exercises"

@@ -21,9 +21,10 @@ import nbformat
 import pytest
 from helpers import require_sandbox
 
-from pdlib.exercises import gradescope, student_notebook
+from pdlib.exercises import gradescope
 from pdlib.exercises.__main__ import main
 from pdlib.exercises.grade import item_points, items_of
+from pdlib.exercises.student import student_notebook
 
 ROOT = Path(__file__).resolve().parents[1]
 DESIRED = "05_desired_velocity_exercises"

@@ -37,7 +37,7 @@ from pdlib import checks
 SEED = 20240613
 OTHER_SEED = 77
 TIMEOUT = 60  # seconds per notebook; every attack ends well before
-CELL_TIMEOUT = 20  # seconds per cell: what the hanging and uninterruptible cells cost
+CELL_TIMEOUT = 10  # seconds per cell: what the hanging and uninterruptible cells cost
 #: The statuses an item may have: the checks' own, and review (the kernel's machinery changed).
 STATUSES = {*checks.STATUSES, "review"}
 JSON_LIMIT = 5 * 1024**2
@@ -706,19 +706,17 @@ def test_25_an_uninterruptible_case_loses_its_exercise_only(attacks):
     assert "could not be interrupted" in nb["note"], show(nb)
 
 
-def test_the_graders_memory_for_one_submission_stays_bounded(tmp_path):
-    """The heaviest submissions, graded alone in a fresh process: its peak memory is measured.
+def test_the_graders_memory_for_one_submission_stays_bounded(attacks, tmp_path):
+    """The heaviest submissions of the attack run, graded again alone in a fresh process: its
+    peak memory is measured.
 
     The peak is the grader's own resident high-water mark, ``VmHWM`` in ``/proc/self/status``.
     ``getrusage(RUSAGE_SELF).ru_maxrss`` would not do: Linux carries it across ``execve`` from
     the process that forked, so a grader started from a large test process would report that
     process's size (the control below shows it)."""
     subs = tmp_path / "subs"
-    D = A.DESIRED
-    A.write(subs, "string_dtype", f"{D}.ipynb",
-            A.solve(A.reference(D), "steady_state", A.HUGE_STRING_DTYPE))
-    A.write(subs, "huge_display", f"{D}.ipynb", A.append_cell(A.reference(D), A.HUGE_DISPLAY))
-    A.write(subs, "many_cells", f"{D}.ipynb", A.many_cells(A.reference(D), 100_000))
+    for student in ("string_dtype", "huge_display", "many_cells"):  # as the attack run has them
+        shutil.copytree(attacks.subs / student, subs / student)
     peak = ("print([int(line.split()[1]) * 1024 for line in open('/proc/self/status')\n"
             "       if line.startswith('VmHWM:')][0])\n")
     code = ("import sys\n"

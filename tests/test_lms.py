@@ -28,7 +28,7 @@ from helpers import require_sandbox
 from pdlib import checks, protocol
 from pdlib.checks import questions
 from pdlib.exercises import grade as grading
-from pdlib.exercises import intake, kernel, student_notebook
+from pdlib.exercises import intake, kernel
 from pdlib.exercises.__main__ import main
 from pdlib.exercises.grade import grade, items_of
 from pdlib.exercises.gradebooks import (
@@ -41,6 +41,7 @@ from pdlib.exercises.gradebooks import (
 )
 from pdlib.exercises.overrides import apply_overrides, read_overrides
 from pdlib.exercises.report import Report
+from pdlib.exercises.student import student_notebook
 
 ROOT = Path(__file__).resolve().parents[1]
 DESIRED = "05_desired_velocity_exercises"

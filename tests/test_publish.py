@@ -14,7 +14,6 @@ import pytest
 import yaml
 
 from pdlib import checks
-from pdlib.exercises import STUB, student_notebook
 from pdlib.exercises.grade import grade
 from pdlib.exercises.public import solution_text, stage_public
 from pdlib.exercises.publish import (
@@ -30,6 +29,7 @@ from pdlib.exercises.publish import (
     wheel_url,
     with_install_cell,
 )
+from pdlib.exercises.student import STUB, student_notebook
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent

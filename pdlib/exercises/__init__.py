@@ -6,17 +6,9 @@ and writes reports and gradebooks (:mod:`.intake`, :mod:`.gradebooks`, :mod:`.ov
 ``gradescope`` writes a Gradescope autograder (:mod:`.gradescope`) and ``make publish`` a GitHub
 Classroom template (:mod:`.classroom`). The checks that the notebooks call live in
 :mod:`pdlib.checks`.
+
+The package imports none of its modules, so that the kernel each submission runs in
+(:mod:`.startup`) starts without the grader's own libraries (nbformat and its schema validator
+take longer to import than the kernel takes to start); the student versions are in
+:mod:`.student`.
 """
-
-from .student import (
-    BEGIN,
-    END,
-    STUB,
-    MarkerError,
-    strip_solutions,
-    student_notebook,
-    write_student_versions,
-)
-
-__all__ = ["BEGIN", "END", "STUB", "MarkerError", "strip_solutions", "student_notebook",
-           "write_student_versions"]

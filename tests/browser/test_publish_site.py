@@ -21,11 +21,11 @@ import pytest
 from built_site import ROOT, toc_pages
 
 from pdlib import checks
-from pdlib.exercises import BEGIN, STUB, student_notebook
 from pdlib.exercises.grade import grade
 from pdlib.exercises.public import find_solutions_in_site, solution_text
 from pdlib.exercises.publish import PUBLIC_SITE as PUBLIC_SITE_FOLDER
 from pdlib.exercises.publish import is_install_cell, load_settings, package_version, wheel_url
+from pdlib.exercises.student import BEGIN, STUB, student_notebook
 
 PUBLISHED = ROOT / "_build" / "publish"
 SITE = PUBLISHED / "site"
