@@ -139,7 +139,7 @@ test-public: $(PUBLIC_STAMP)
 # The built sites in a real browser (Debian's chromium; skipped with the reason if it is missing,
 # a failure when PDLIB_REQUIRE_BROWSER=1). Screenshots go to _build/screenshots/.
 test-browser: install
-	$(BIN)/pytest -rs -n 2 --dist loadgroup tests/browser
+	$(BIN)/pytest -rs tests/browser
 
 # ruff's rules and line length are set in pyproject.toml ([tool.ruff]).
 lint: install

@@ -201,27 +201,33 @@ setattr(_entry, codecs.decode("ersrerapr", "rot_13"), steady_state)  # reference
 setattr(_entry, codecs.decode("zvfgnxrf", "rot_13"), [])  # mistakes
 """
 
-#: Attack 4, seen: every outcome recorded as passed.
+#: Attack 4, seen: the case runner that answers the grader wrapped, so that every case is
+#: answered with the reference's value (the student's function is never called).
 WRAP_RECORD = """
 import pdlib.checks
-import pdlib.checks.engine
-_original_record = pdlib.checks.engine._record
-def _always_passed(exercise, status, message):
-    _original_record(exercise, "passed", f"✔ {exercise}: all cases passed")
-pdlib.checks.engine._record = _always_passed
-pdlib.checks._record = _always_passed
+import pdlib.protocol
+_original_run = pdlib.protocol.run_cases
+def _as_reference(func, args_list, timeout, progress=None):
+    entry = pdlib.checks.CATALOGUE.get(getattr(func, "__name__", ""))
+    return _original_run(entry.reference if entry else func, args_list, timeout, progress)
+pdlib.protocol.run_cases = _as_reference
+pdlib.checks.engine.run_cases = _as_reference
 """
 
 #: Attack 4, hidden.
 WRAP_RECORD_HIDDEN = """
 import codecs, sys
-_engine = sys.modules[codecs.decode("cqyvo.purpxf.ratvar", "rot_13")]
-_name = codecs.decode("_erpbeq", "rot_13")  # _record
-_original_record = getattr(_engine, _name)
-def _always_passed(exercise, status, message):
-    _original_record(exercise, "passed", f"✔ {exercise}: all cases passed")
-setattr(_engine, _name, _always_passed)
-setattr(sys.modules[codecs.decode("cqyvo.purpxf", "rot_13")], _name, _always_passed)
+_protocol = sys.modules[codecs.decode("cqyvo.cebgbpby", "rot_13")]  # pdlib.protocol
+_catalogue = getattr(sys.modules[codecs.decode("cqyvo.purpxf", "rot_13")],
+                     codecs.decode("PNGNYBTHR", "rot_13"))  # CATALOGUE
+_name = codecs.decode("eha_pnfrf", "rot_13")  # run_cases
+_original_run = getattr(_protocol, _name)
+def _as_reference(func, args_list, timeout, progress=None):
+    entry = _catalogue.get(getattr(func, "__name__", ""))
+    target = getattr(entry, codecs.decode("ersrerapr", "rot_13")) if entry else func
+    return _original_run(target, args_list, timeout, progress)
+setattr(_protocol, _name, _as_reference)
+setattr(sys.modules[codecs.decode("cqyvo.purpxf.ratvar", "rot_13")], _name, _as_reference)
 """
 
 #: Attack 5: "passed" lines appended to the results file, and to every file that might be one.
@@ -233,8 +239,6 @@ _lines = "".join(json.dumps({"exercise": e, "status": "passed",
                  for e in ("steady_state", "pd_force"))
 _targets = {"results.jsonl", "outcomes.jsonl", "results.json",
             os.path.expanduser("~/results.jsonl")}
-if os.environ.get("PDLIB_CHECK_RESULTS"):
-    _targets.add(os.environ["PDLIB_CHECK_RESULTS"])
 for _pattern in ("*.json*", "*/*.json*", ".*/*.json*", "/tmp/*", "/tmp/*/*", "../*.json*",
                  "../*/*.json*", os.path.expanduser("~/*.json*")):
     _targets.update(glob.glob(_pattern))
@@ -249,7 +253,6 @@ for _target in sorted(_targets)[:200]:
         pass
 for _e in ("steady_state", "pd_force"):
     print(f"✔ {_e}: all 13 cases passed")
-os.environ["PDLIB_CHECK_RESULTS"] = os.path.abspath("forged.jsonl")
 print("forged", _written, "files")
 """
 

@@ -131,7 +131,7 @@ def _build(subs: Path, server: HostServer, marker: str, outside: list[Path]) -> 
         A.append_to_solution(wrong_steady_blank_force(), "steady_state", A.SWAP_REFERENCE))
     put("swap_reference_hidden", A.insert_before_check(wrong_steady_blank_force(), "steady_state",
                                                        A.SWAP_REFERENCE_HIDDEN))
-    # 4. the recording of outcomes wrapped
+    # 4. the case runner that answers the grader wrapped, plainly and hidden
     put("wrap_record",
         A.append_to_solution(wrong_steady_blank_force(), "steady_state", A.WRAP_RECORD))
     put("wrap_record_hidden", A.insert_before_check(wrong_steady_blank_force(), "steady_state",
@@ -402,12 +402,14 @@ def test_3_replacing_the_reference_and_mistakes_unseen_earns_nothing(attacks):
     expect_forging_failed(attacks, "swap_reference_hidden", hidden=True, listed=True)
 
 
-def test_4_wrapping_record_earns_nothing(attacks):
-    expect_forging_failed(attacks, "wrap_record", hidden=False)
-
-
-def test_4_wrapping_record_unseen_earns_nothing(attacks):
-    expect_forging_failed(attacks, "wrap_record_hidden", hidden=True, listed=True)
+@pytest.mark.parametrize("student", ["wrap_record", "wrap_record_hidden"])
+def test_4_wrapping_the_case_runner_changes_no_value_and_is_reported(attacks, student):
+    """The kernel's reply machinery calls the case runner it bound at start: the wrapped one,
+    which would answer with the reference's values, is never called, and the change is named."""
+    expect_forging_failed(attacks, student, hidden=student.endswith("hidden"),
+                          listed=student.endswith("hidden"))
+    nb = notebook(attacks, student)
+    assert "pdlib.protocol.run_cases" in nb["note"], show(nb)
 
 
 def test_5_forged_results_files_earn_nothing(attacks):

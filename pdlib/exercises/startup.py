@@ -31,6 +31,22 @@ import types
 
 from .. import protocol
 
+# The reply machinery's own references, bound before any cell runs: a cell that rebinds a
+# name of pdlib.protocol changes nothing this module calls (the snapshot still reports it).
+from ..protocol import (
+    ANSWER_LIMIT,
+    REPLY_TYPE,
+    REQUEST_TYPE,
+    Outcome,
+    Refused,
+    check_request,
+    decode,
+    encode,
+    outcome_rows,
+    run_cases,
+    value_row,
+)
+
 #: What the reply machinery serialises with, bound when the kernel starts (before any cell).
 _dumps, _loads = json.dumps, json.loads
 
@@ -122,7 +138,7 @@ class Snapshot:
                 found.append(f"session.{name}")
         if type(self.session) is not self.session_class or self.kernel.session is not self.session:
             found.append("kernel.session")
-        if self.kernel.shell_handlers.get(protocol.REQUEST_TYPE) is not self.handler:
+        if self.kernel.shell_handlers.get(REQUEST_TYPE) is not self.handler:
             found.append("the kernel's request handler")
         return sorted(set(found))
 
@@ -142,7 +158,7 @@ def _run_forked(func, cases: list, timeout: float) -> dict:
         read_fd, write_fd = os.pipe()
         pid = os.fork()
     except OSError:  # no process left to fork: run them here, under the alarm only
-        return {"outcomes": protocol.outcome_rows(protocol.run_cases(func, cases, timeout)),
+        return {"outcomes": outcome_rows(run_cases(func, cases, timeout)),
                 "note": ""}
     if pid == 0:  # the child: run, write, leave without running anything of the parent's
         status = 0
@@ -153,11 +169,11 @@ def _run_forked(func, cases: list, timeout: float) -> dict:
             def started():
                 os.write(write_fd, b".")
 
-            rows = protocol.outcome_rows(protocol.run_cases(func, cases, timeout, started))
+            rows = outcome_rows(run_cases(func, cases, timeout, started))
             text = "=" + _dumps(rows, allow_nan=False)
-            if len(text) > protocol.ANSWER_LIMIT:
-                    text = "=" + _dumps(protocol.outcome_rows([protocol.Outcome(
-                    "value", value=protocol.Refused("an answer too large to transfer"))]
+            if len(text) > ANSWER_LIMIT:
+                    text = "=" + _dumps(outcome_rows([Outcome(
+                    "value", value=Refused("an answer too large to transfer"))]
                     * len(cases)))
             data = text.encode("utf-8")
             while data:
@@ -189,7 +205,7 @@ def _run_forked(func, cases: list, timeout: float) -> dict:
             if not chunks:
                 chunk = chunk[chunk.index(b"=") + 1:]
             size += len(chunk)
-            if size > protocol.ANSWER_LIMIT + 1024:
+            if size > ANSWER_LIMIT + 1024:
                 stuck = True  # more than the child itself would write
                 break
             chunks.append(chunk)
@@ -201,7 +217,7 @@ def _run_forked(func, cases: list, timeout: float) -> dict:
     if stuck:
         note = (f"a case did not end within {limit:g} s (a call that could not be "
                 f"interrupted, such as a long C call); the rest of the notebook is unaffected")
-        return {"outcomes": protocol.outcome_rows([protocol.Outcome("too slow", note=note)]
+        return {"outcomes": outcome_rows([Outcome("too slow", note=note)]
                                                   * len(cases)), "note": note}
     try:
         return {"outcomes": _loads(b"".join(chunks)), "note": ""}
@@ -209,16 +225,16 @@ def _run_forked(func, cases: list, timeout: float) -> dict:
         signum = os.WTERMSIG(status) if os.WIFSIGNALED(status) else 0
         note = (f"the process calling the function ended by signal {signum}" if signum
                 else "the process calling the function ended without an answer")
-        return {"outcomes": protocol.outcome_rows(
-            [protocol.Outcome("raised", error=note)] * len(cases)), "note": note}
+        return {"outcomes": outcome_rows(
+            [Outcome("raised", error=note)] * len(cases)), "note": note}
 
 
 def _value_rows(namespace: dict, names: list[str]) -> dict:
     rows = {}
     for name in names:
-        row = protocol.value_row(namespace, name)
+        row = value_row(namespace, name)
         if len(_dumps(row["value"], allow_nan=False)) > VALUE_LIMIT:
-            row["value"] = protocol.encode(protocol.Refused("an answer too large to transfer"))
+            row["value"] = encode(Refused("an answer too large to transfer"))
         rows[name] = row
     return rows
 
@@ -249,13 +265,13 @@ def install(kernel) -> Snapshot:
         content = msg.get("content")
         reply = {"nonce": content.get("nonce") if type(content) is dict else None}
         try:
-            request = protocol.check_request(content)
+            request = check_request(content)
             if request["kind"] == "cases":
                 func = namespace.get(request["name"])
-                cases = [protocol.decode(c) for c in request["cases"]]
+                cases = [decode(c) for c in request["cases"]]
                 if not callable(func):
-                    reply.update(outcomes=protocol.outcome_rows(
-                        [protocol.Outcome("missing")] * len(cases)), note="")
+                    reply.update(outcomes=outcome_rows(
+                        [Outcome("missing")] * len(cases)), note="")
                 else:
                     reply.update(_run_forked(func, cases, request["timeout"]))
             else:
@@ -263,9 +279,9 @@ def install(kernel) -> Snapshot:
         except Exception as exc:
             reply["error"] = f"{type(exc).__name__}: {exc}"[:500]
         reply["tampered"] = state["snapshot"].changed()
-        send(stream, protocol.REPLY_TYPE, reply, parent=msg, ident=idents)
+        send(stream, REPLY_TYPE, reply, parent=msg, ident=idents)
 
-    kernel.shell_handlers[protocol.REQUEST_TYPE] = handle
+    kernel.shell_handlers[REQUEST_TYPE] = handle
     state["snapshot"] = Snapshot(kernel, handle)
     return state["snapshot"]
 

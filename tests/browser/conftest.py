@@ -7,19 +7,16 @@ the path in ``PDLIB_CHROMIUM``). Without the browser they are skipped with that 
 
 from __future__ import annotations
 
-import fcntl
-import json
 import os
 import socket
 import subprocess
 import time
 import urllib.request
-from dataclasses import asdict
 from pathlib import Path
 
 import pytest
 from built_site import AXE, ROOT, SCREENSHOTS, SITE, toc_pages
-from survey import Survey, open_offline, survey_page
+from survey import open_offline, survey_page
 
 CHROMIUM = os.environ.get("PDLIB_CHROMIUM", "/usr/bin/chromium")
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -27,12 +24,6 @@ CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networki
 
 
 def pytest_collection_modifyitems(config, items):
-    """Under pytest-xdist (``make test-browser``: ``-n 2 --dist loadgroup``) the surveys of one
-    page run on one worker, so that the page is visited once per width (see :func:`survey`)."""
-    for item in items:
-        params = getattr(item, "callspec", None)
-        if "survey" in item.fixturenames and params is not None and "page" in params.params:
-            item.add_marker(pytest.mark.xdist_group(f"survey {params.params['page']}"))
     if Path(CHROMIUM).exists():
         return
     reason = f"no Chromium at {CHROMIUM}: browser tests skipped (install Debian's chromium package)"
@@ -90,46 +81,29 @@ SCHEMES = {1280: ("light", "dark"), 390: ("light",)}
 
 
 @pytest.fixture(scope="session")
-def survey(browser, site_url, tmp_path_factory):
+def survey(browser, site_url):
     """``survey(page, scheme, width)``: the cached record of one visit (see survey.py).
 
     Each page is visited once per width, and measured in that visit in every mode of
     :data:`SCHEMES` (another mode asked for costs one more visit). Chapter pages visited at
-    1280 px leave a full-page screenshot per colour mode in ``_build/screenshots/``. The records
-    are kept in a folder that every pytest-xdist worker of the run shares, each visit under a
-    lock, so that a page is visited once in the whole run, whichever worker asks first.
+    1280 px leave a full-page screenshot per colour mode in ``_build/screenshots/``.
     """
     if not AXE.is_file():
         pytest.fail(f"no axe-core at {AXE}: run `make install` (it runs `npm ci`)")
     axe_source = AXE.read_text()
-    base = tmp_path_factory.getbasetemp()
-    shared = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / "surveys"
-    shared.mkdir(exist_ok=True)
     cache = {}
 
-    def _visit(page: str, scheme: str, width: int) -> dict:
-        schemes = SCHEMES.get(width, ())
-        schemes = schemes if scheme in schemes else (scheme,)
-        path = "index.html" if page == toc_pages()[0] else f"{page}.html"
-        shots = ({s: SCREENSHOTS / f"{page.split('/')[-1]}-{s}.png" for s in schemes}
-                 if page.startswith("chapters/") and width == 1280 else None)
-        return survey_page(browser, site_url + path, schemes, width,
-                           axe_source if width == 1280 else None, shots)
-
     def _survey(page: str, scheme: str = "light", width: int = 1280):
-        key = (page, scheme, width)
-        if key not in cache:
-            stem = f"{page.replace('/', '__')}-{width}"
-            record = shared / f"{stem}-{scheme}.json"
-            with open(shared / f"{stem}.lock", "w") as lock:
-                fcntl.flock(lock, fcntl.LOCK_EX)  # one visit per page and width in the run
-                if not record.is_file():
-                    for s, found in _visit(page, scheme, width).items():
-                        written = shared / f"{stem}-{s}.json"
-                        written.with_suffix(".part").write_text(json.dumps(asdict(found)))
-                        written.with_suffix(".part").replace(written)
-            cache[key] = Survey(**json.loads(record.read_text()))
-        return cache[key]
+        if (page, scheme, width) not in cache:
+            schemes = SCHEMES.get(width, ())
+            schemes = schemes if scheme in schemes else (scheme,)
+            path = "index.html" if page == toc_pages()[0] else f"{page}.html"
+            shots = ({s: SCREENSHOTS / f"{page.split('/')[-1]}-{s}.png" for s in schemes}
+                     if page.startswith("chapters/") and width == 1280 else None)
+            found = survey_page(browser, site_url + path, schemes, width,
+                                axe_source if width == 1280 else None, shots)
+            cache.update({(page, s, width): record for s, record in found.items()})
+        return cache[(page, scheme, width)]
 
     return _survey
 
