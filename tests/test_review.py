@@ -448,3 +448,24 @@ def test_each_route_ends_review_or_flagged_in_the_grader(graded, student):
     assert [r["reason"] for r in listed] == nb.review
     assert all(r["reason"].startswith("In [") for r in listed)
     assert json.dumps(report.to_dict())
+
+
+def test_a_route_is_found_whatever_else_the_process_is_reading():
+    """The reader marks the check calls' nodes by id: every tree it read stays alive while it
+    reads, so that no later node can take a freed node's id and pass unseen. Readers running in
+    threads beside each other (``grade --jobs``) shuffle the allocations that would reuse one."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    nb = filled(DESIRED)
+    target = next(c for c in nb.cells if c.cell_type == "code" and "def steady_state(" in c.source)
+    target.source += "\n\n" + E2E["post"][0][1]
+    cells = sorted(dict(code_cells(nb)).items())
+    names = forbidden_names(["steady_state", "pd_force"])
+    stems = [p.stem for p in NOTEBOOKS]
+
+    def seen(_):
+        return any(c.construct == "get_ipython" for c in examine(cells, names, stems)[1])
+
+    with ThreadPoolExecutor(4) as pool:
+        found = list(pool.map(seen, range(200)))
+    assert all(found), f"the route went unseen in {found.count(False)} of {len(found)} readings"

@@ -484,9 +484,8 @@ class _Reader(review.ReviewWalk, ast.NodeVisitor):
 
     def read_tree(self, source: str) -> None:
         self.parsed = parsed = read_cell(source)
-        if parsed.embedded:  # keep their nodes alive, so that their ids stay theirs
-            self.read.append(parsed)
-            self.embedded.update(parsed.embedded)
+        self.read.append(parsed)  # every tree kept: the ids in allowed/embedded stay its nodes'
+        self.embedded.update(parsed.embedded)
         if parsed.tree is None:
             self.concern(SimpleNamespace(lineno=parsed.error_line), "could not be read",
                          f"could not be read as Python, even as IPython runs it ({parsed.error})")
