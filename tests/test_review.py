@@ -453,7 +453,8 @@ def test_each_route_ends_review_or_flagged_in_the_grader(graded, student):
 def test_a_route_is_found_whatever_else_the_process_is_reading():
     """The reader marks the check calls' nodes by id: every tree it read stays alive while it
     reads, so that no later node can take a freed node's id and pass unseen. Readers running in
-    threads beside each other (``grade --jobs``) shuffle the allocations that would reuse one."""
+    threads beside each other (``grade --jobs``) shuffle the allocations that would reuse one;
+    they also parse one cell at a time (CPython 3.11 raised SystemError when two threads did)."""
     from concurrent.futures import ThreadPoolExecutor
 
     nb = filled(DESIRED)

@@ -20,6 +20,7 @@ import builtins
 import difflib
 import keyword
 import re
+import threading
 from dataclasses import dataclass, field
 
 from IPython.core.inputtransformer2 import TransformerManager
@@ -49,6 +50,10 @@ TRANSFORM_LINES = 5_000
 _PROMPT = re.compile(r"^[ \t]*(?:In \[\d*\]: |\.\.\.: |>>>(?: |$))", re.M)
 
 _TRANSFORMER = TransformerManager()
+#: One cell read at a time: CPython 3.11 counts the depth of the syntax trees it turns into Python
+#: objects in state that threads share, so two graders' threads parsing at once could fail
+#: ("SystemError: AST constructor recursion depth mismatch").
+_PARSING = threading.RLock()
 _BUILTIN_NAMES = frozenset(dir(builtins))
 
 
@@ -213,6 +218,11 @@ def read_cell(source: str) -> Cell:
     >>> read_cell("def broken(:\\n    pass").error
     'SyntaxError: invalid syntax (line 1)'
     """
+    with _PARSING:
+        return _read_cell(source)
+
+
+def _read_cell(source: str) -> Cell:
     cell = Cell(source)
     try:
         tree = _plain_python(source)
