@@ -114,7 +114,8 @@ test-py: install
 	$(BIN)/pytest -n 2 --dist loadgroup $(PYTEST_UNITS)
 
 # test-py and test-nb in one pytest run on two workers: while one worker runs the grading tests
-# (one after another), the other runs the rest and the notebooks.
+# (one after another), the other runs the rest and the notebooks. Each notebook nbval runs through
+# is kept in the book's execution cache (tests/notebook_cache.py): the builds then only read it.
 test-units: install
 	$(BIN)/pytest -n 2 --dist loadgroup $(PYTEST_UNITS) $(if $(NB_DIRS),--nbval-lax $(NB_DIRS))
 

@@ -7,9 +7,17 @@ import os
 import matplotlib
 import numpy as np
 import pytest
+from notebook_cache import NotebookCache
 
 matplotlib.use("Agg")
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+def pytest_configure(config):
+    """Under nbval, each notebook run through is kept in the book's execution cache (see
+    ``notebook_cache.py``): the builds that follow read it instead of executing it again."""
+    if getattr(config.option, "nbval", False) or getattr(config.option, "nbval_lax", False):
+        config.pluginmanager.register(NotebookCache(), "notebook-cache")
 
 
 @pytest.fixture(autouse=True)

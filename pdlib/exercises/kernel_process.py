@@ -20,7 +20,6 @@ from pathlib import Path
 from . import sandbox as sandboxing
 from .cgroups import Cgroup, read_text
 from .sandbox import (
-    ETC,
     KERNEL_ENTRY,
     KERNEL_HOME,
     KERNEL_RUN,
@@ -29,6 +28,7 @@ from .sandbox import (
     Capture,
     Limits,
     SandboxUnavailable,
+    bwrap_base,
     environment,
     kill_group,
     preexec_for,
@@ -40,17 +40,7 @@ from .sandbox import (
 
 def _kernel_bwrap_argv(bwrap: str, limits: Limits, connection: Path, mpl_cache) -> list[str]:
     """bubblewrap's options for a kernel: as :func:`bwrap_argv`, its writable places one tmpfs."""
-    argv = [bwrap, "--unshare-all", "--unshare-user", "--disable-userns", "--die-with-parent",
-            "--new-session", "--cap-drop", "ALL", "--hostname", "sandbox",
-            "--unsetenv", "JPY_PARENT_PID", "--ro-bind", "/usr", "/usr"]
-    for name in ("bin", "sbin", "lib", "lib32", "lib64", "libx32"):
-        path = Path("/") / name
-        if path.is_symlink():
-            argv += ["--symlink", os.readlink(path), str(path)]
-        elif path.is_dir():
-            argv += ["--ro-bind", str(path), str(path)]
-    for name in ETC:
-        argv += ["--ro-bind-try", f"/etc/{name}", f"/etc/{name}"]
+    argv = bwrap_base(bwrap) + ["--unsetenv", "JPY_PARENT_PID"]
     argv += ["--proc", "/proc", "--dev", "/dev",
              "--size", str(limits.disk_bytes), "--tmpfs", SANDBOX_ROOT,
              "--dir", KERNEL_HOME, "--dir", SANDBOX_ROOT + "/tmp", "--dir", KERNEL_RUN,

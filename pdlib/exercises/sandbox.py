@@ -257,8 +257,9 @@ def python_paths() -> list[tuple[str, str]]:
     return [b for b in binds if not any(covered(b, o) for o in binds)]
 
 
-def bwrap_argv(bwrap: str, workdir: Path, limits: Limits) -> list[str]:
-    """bubblewrap's options for a run in ``workdir``."""
+def bwrap_base(bwrap: str) -> list[str]:
+    """bubblewrap's options that every sandboxed run starts with: no namespace shared, no
+    capability, and the system's programs, libraries and the :data:`ETC` files read-only."""
     argv = [bwrap, "--unshare-all", "--unshare-user", "--disable-userns", "--die-with-parent",
             "--new-session", "--cap-drop", "ALL", "--hostname", "sandbox",
             "--ro-bind", "/usr", "/usr"]
@@ -270,6 +271,12 @@ def bwrap_argv(bwrap: str, workdir: Path, limits: Limits) -> list[str]:
             argv += ["--ro-bind", str(path), str(path)]
     for name in ETC:
         argv += ["--ro-bind-try", f"/etc/{name}", f"/etc/{name}"]
+    return argv
+
+
+def bwrap_argv(bwrap: str, workdir: Path, limits: Limits) -> list[str]:
+    """bubblewrap's options for a run in ``workdir``."""
+    argv = bwrap_base(bwrap)
     size = str(limits.memory_bytes)
     argv += ["--proc", "/proc", "--dev", "/dev", "--size", size, "--tmpfs", "/dev/shm",
              "--size", size, "--tmpfs", "/tmp"]

@@ -7,6 +7,7 @@ the path in ``PDLIB_CHROMIUM``). Without the browser they are skipped with that 
 
 from __future__ import annotations
 
+import functools
 import os
 import socket
 import subprocess
@@ -16,21 +17,11 @@ from pathlib import Path
 
 import pytest
 from built_site import AXE, ROOT, SCREENSHOTS, SITE, toc_pages
-from survey import open_offline, survey_page
+from survey import Surveyor, open_offline
 
 CHROMIUM = os.environ.get("PDLIB_CHROMIUM", "/usr/bin/chromium")
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic"]
-
-
-def pytest_collection_modifyitems(config, items):
-    if Path(CHROMIUM).exists():
-        return
-    reason = f"no Chromium at {CHROMIUM}: browser tests skipped (install Debian's chromium package)"
-    if os.environ.get("PDLIB_REQUIRE_BROWSER") == "1":
-        raise pytest.UsageError(f"PDLIB_REQUIRE_BROWSER=1 but {reason}")
-    for item in items:
-        item.add_marker(pytest.mark.skip(reason=reason))
 
 
 def _free_port() -> int:
@@ -80,30 +71,76 @@ def browser():
 SCHEMES = {1280: ("light", "dark"), 390: ("light",)}
 
 
-@pytest.fixture(scope="session")
-def survey(browser, site_url):
-    """``survey(page, scheme, width)``: the cached record of one visit (see survey.py).
+def _reads_surveys(item) -> bool:
+    return "survey" in getattr(item, "fixturenames", ())
 
-    Each page is visited once per width, and measured in that visit in every mode of
-    :data:`SCHEMES` (another mode asked for costs one more visit). Chapter pages visited at
-    1280 px leave a full-page screenshot per colour mode in ``_build/screenshots/``.
-    """
+
+def pytest_collection_modifyitems(config, items):
+    """The tests that read the surveys run last, so that the surveys (which start with the
+    session, in a thread of their own) go on while the other tests run."""
+    if not Path(CHROMIUM).exists():
+        reason = (f"no Chromium at {CHROMIUM}: browser tests skipped (install Debian's chromium"
+                  " package)")
+        if os.environ.get("PDLIB_REQUIRE_BROWSER") == "1":
+            raise pytest.UsageError(f"PDLIB_REQUIRE_BROWSER=1 but {reason}")
+        for item in items:
+            item.add_marker(pytest.mark.skip(reason=reason))
+        return
+    items.sort(key=_reads_surveys)  # stable: each group keeps its order
+
+
+def _visit(site_url, axe_source, page, schemes, width):
+    """The survey of ``page`` at ``width`` in ``schemes`` (see :class:`survey.Surveyor`)."""
+    path = "index.html" if page == toc_pages()[0] else f"{page}.html"
+    shots = ({s: SCREENSHOTS / f"{page.split('/')[-1]}-{s}.jpg" for s in schemes}
+             if page.startswith("chapters/") and width == 1280 else None)
+    return ((page, schemes, width), site_url + path, schemes, width,
+            axe_source if width == 1280 else None, shots)
+
+
+@pytest.fixture(scope="session")
+def surveyor(site_url):
+    """The surveys of every page of the book at every width of :data:`SCHEMES`, started in the
+    background (see survey.py)."""
     if not AXE.is_file():
         pytest.fail(f"no axe-core at {AXE}: run `make install` (it runs `npm ci`)")
     axe_source = AXE.read_text()
-    cache = {}
+    surveys = Surveyor(CHROMIUM, CHROMIUM_ARGS)
+    surveys.visit = functools.partial(_visit, site_url, axe_source)
+    surveys.submit([surveys.visit(page, schemes, width)
+                    for width, schemes in SCHEMES.items() for page in toc_pages()])
+    yield surveys
+    surveys.close()
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _surveys_start_with_the_session(request):
+    """Starts the surveys at the session's start when some test will read them."""
+    if any(_reads_surveys(item) for item in request.session.items):
+        try:
+            request.getfixturevalue("surveyor")
+        except (Exception, pytest.fail.Exception):  # the tests that read the surveys report it
+            pass
+
+
+@pytest.fixture(scope="session")
+def survey(surveyor):
+    """``survey(page, scheme, width)``: the record of the visit of ``page`` at ``width`` in
+    colour mode ``scheme`` (see survey.py).
+
+    Each page of the book is visited once per width, and measured in that visit in every mode
+    of :data:`SCHEMES`; another page or mode asked for costs one more visit. Chapter pages
+    visited at 1280 px leave a full-page screenshot per colour mode in ``_build/screenshots/``.
+    """
 
     def _survey(page: str, scheme: str = "light", width: int = 1280):
-        if (page, scheme, width) not in cache:
-            schemes = SCHEMES.get(width, ())
-            schemes = schemes if scheme in schemes else (scheme,)
-            path = "index.html" if page == toc_pages()[0] else f"{page}.html"
-            shots = ({s: SCREENSHOTS / f"{page.split('/')[-1]}-{s}.png" for s in schemes}
-                     if page.startswith("chapters/") and width == 1280 else None)
-            found = survey_page(browser, site_url + path, schemes, width,
-                                axe_source if width == 1280 else None, shots)
-            cache.update({(page, s, width): record for s, record in found.items()})
-        return cache[(page, scheme, width)]
+        schemes = SCHEMES.get(width, ())
+        if scheme not in schemes or page not in toc_pages():
+            schemes = (scheme,)
+        visit = surveyor.visit(page, schemes, width)
+        if not surveyor.submitted(visit[0]):
+            surveyor.submit([visit])
+        return surveyor.result(visit[0])[scheme]
 
     return _survey
 

@@ -5,10 +5,15 @@ opened once per viewport width, and everything the tests ask of it is measured i
 each colour mode in turn (switched as a reader's toggle switches it): what it requested and
 logged, its prose and formulas, its figures, its links, how wide it is, and axe-core's verdict.
 The tests then assert on the record.
+
+The surveys run in a :class:`Surveyor`: a thread with a browser of its own that visits the
+pages, two at a time, while the other browser tests go on; a test waits for the record it reads.
 """
 
 from __future__ import annotations
 
+import asyncio
+import threading
 from dataclasses import dataclass, field
 
 #: Elements that may be wider than the page, provided they scroll inside their own box.
@@ -94,18 +99,28 @@ class Survey:
     axe: list = field(default_factory=list)
 
 
+#: How long a page may take to load: the surveys load pages side by side with the other tests.
+LOAD_TIMEOUT_MS = 120_000
+
+
+def offline_allows(url: str) -> bool:
+    """Whether an offline visit lets a request for ``url`` through: only this machine's own
+    addresses, data: and blob:."""
+    host = url.split("/")[2] if "://" in url else ""
+    return url.startswith(("data:", "blob:")) or host.split(":")[0] in ("127.0.0.1", "localhost")
+
+
 def open_offline(browser, url, scheme, width, log):
     """Open ``url`` in a fresh context that lets only localhost through, once MathJax is done.
 
-    Requests elsewhere are refused and listed in ``log.external``; failed requests and console
-    errors go to ``log.failed`` and ``log.console_errors``. Returns the context and the page.
+    ``browser`` is one of Playwright's synchronous API. Requests elsewhere are refused and
+    listed in ``log.external``; failed requests and console errors go to ``log.failed`` and
+    ``log.console_errors``. Returns the context and the page.
     """
     ctx = browser.new_context(viewport={"width": width, "height": 900}, color_scheme=scheme)
 
     def route(r):
-        host = r.request.url.split("/")[2] if "://" in r.request.url else ""
-        local = host.split(":")[0] in ("127.0.0.1", "localhost")
-        if r.request.url.startswith(("data:", "blob:")) or local:
+        if offline_allows(r.request.url):
             r.continue_()
         else:
             log.external.append(r.request.url)
@@ -115,8 +130,8 @@ def open_offline(browser, url, scheme, width, log):
     pg = ctx.new_page()
     pg.on("console", lambda m: log.console_errors.append(m.text) if m.type == "error" else None)
     pg.on("requestfailed", lambda req: log.failed.append(f"{req.url} ({req.failure})"))
-    pg.goto(url, wait_until="load")
-    pg.wait_for_load_state("networkidle")
+    pg.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
+    pg.wait_for_load_state("networkidle", timeout=LOAD_TIMEOUT_MS)
     if pg.evaluate("typeof window.MathJax !== 'undefined' && !!MathJax.startup"):
         pg.evaluate("MathJax.startup.promise")
     return ctx, pg
@@ -144,39 +159,178 @@ SETTLED = """async () => {
 }"""
 
 
-def survey_page(browser, url, schemes, width, axe_source, screenshots=None) -> dict:
+#: JPEG quality of the full-page screenshots (a PNG of a long chapter takes a second longer).
+SHOT_QUALITY = 85
+
+
+async def survey_page(browser, url, schemes, width, axe_source, screenshots=None) -> dict:
     """Open ``url`` offline once, measure it in each colour mode of ``schemes`` in turn (and
     optionally screenshot it: ``screenshots`` maps a mode to its file), close it.
 
-    The page is loaded in the first mode; each further mode is switched to in the same visit, as
-    a reader's toggle does (the theme's ``data-theme`` and the ``prefers-color-scheme`` media
-    feature both change). Returns ``{scheme: Survey}``; what the visit requested and logged is
-    in each record.
+    ``browser`` is one of Playwright's asynchronous API. The page is loaded in the first mode;
+    each further mode is switched to in the same visit, as a reader's toggle does (the theme's
+    ``data-theme`` and the ``prefers-color-scheme`` media feature both change). Returns
+    ``{scheme: Survey}``; what the visit requested and logged is in each record.
     """
     schemes, screenshots = tuple(schemes), screenshots or {}
     log = Survey()
-    ctx, pg = open_offline(browser, url, schemes[0], width, log)
+    ctx = await browser.new_context(viewport={"width": width, "height": 900},
+                                    color_scheme=schemes[0])
+
+    async def route(r):
+        if offline_allows(r.request.url):
+            await r.continue_()
+        else:
+            log.external.append(r.request.url)
+            await r.abort()
+
     records = {}
     try:
+        await ctx.route("**/*", route)
+        pg = await ctx.new_page()
+        loading = {}  # the requests under way
+        pg.on("console",
+              lambda m: log.console_errors.append(m.text) if m.type == "error" else None)
+        pg.on("request", lambda req: loading.__setitem__(req, req.url))
+        pg.on("requestfinished", lambda req: loading.pop(req, None))
+
+        def failed(req):
+            loading.pop(req, None)
+            log.failed.append(f"{req.url} ({req.failure})")
+
+        pg.on("requestfailed", failed)
+        await pg.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
+        await network_quiet(loading, log)
+        if await pg.evaluate("typeof window.MathJax !== 'undefined' && !!MathJax.startup"):
+            await pg.evaluate("MathJax.startup.promise")
         for scheme in schemes:
             record = Survey(external=log.external, failed=log.failed,
                             console_errors=log.console_errors)
-            pg.emulate_media(color_scheme=scheme)
-            pg.evaluate(f"document.documentElement.dataset.theme = '{scheme}';"
-                        f"localStorage.setItem('theme', '{scheme}');")
-            pg.evaluate(SETTLED)  # styles and the lab's canvases follow the mode
-            record.theme = pg.evaluate("document.documentElement.dataset.theme")
-            record.reading = pg.evaluate(READING)
-            record.sideways = pg.evaluate(SIDEWAYS)
-            record.see_through = pg.evaluate(SEE_THROUGH)
+            await pg.emulate_media(color_scheme=scheme)
+            await pg.evaluate(f"document.documentElement.dataset.theme = '{scheme}';"
+                              f"localStorage.setItem('theme', '{scheme}');")
+            await pg.evaluate(SETTLED)  # styles and the lab's canvases follow the mode
+            record.theme = await pg.evaluate("document.documentElement.dataset.theme")
+            record.reading = await pg.evaluate(READING)
+            record.sideways = await pg.evaluate(SIDEWAYS)
+            record.see_through = await pg.evaluate(SEE_THROUGH)
             if scheme in screenshots:
                 screenshots[scheme].parent.mkdir(parents=True, exist_ok=True)
-                pg.screenshot(path=str(screenshots[scheme]), full_page=True)
+                await pg.screenshot(path=str(screenshots[scheme]), full_page=True,
+                                    type="jpeg", quality=SHOT_QUALITY)
             if axe_source is not None:
-                if not pg.evaluate("typeof window.axe !== 'undefined'"):
-                    pg.add_script_tag(content=axe_source)
-                record.axe = pg.evaluate(AXE_RUN)
+                if not await pg.evaluate("typeof window.axe !== 'undefined'"):
+                    await pg.add_script_tag(content=axe_source)
+                record.axe = await pg.evaluate(AXE_RUN)
             records[scheme] = record
     finally:
-        ctx.close()
+        await ctx.close()
     return records
+
+
+async def network_quiet(loading, log, quiet=0.5, timeout=LOAD_TIMEOUT_MS / 1000):
+    """Wait until no request of the page has been under way for ``quiet`` seconds (what
+    Playwright's ``networkidle`` waits for, watched here so that a request that never ends is
+    named in ``log.failed`` instead of stalling the visit)."""
+    loop = asyncio.get_running_loop()
+    deadline, quiet_since = loop.time() + timeout, None
+    while loop.time() < deadline:
+        if loading:
+            quiet_since = None
+        elif quiet_since is None:
+            quiet_since = loop.time()
+        elif loop.time() - quiet_since >= quiet:
+            return
+        await asyncio.sleep(0.05)
+    log.failed.extend(f"{url} (still loading after {timeout:g} s)" for url in loading.values())
+
+
+class Surveyor:
+    """Surveys pages in a thread of its own, with a Chromium of its own, ``at_once`` pages at a
+    time, while the caller goes on; :meth:`result` waits for one visit's records.
+
+    A visit is ``(key, url, schemes, width, axe_source, screenshots)`` (see :func:`survey_page`);
+    its result is ``{scheme: Survey}``, or the exception the visit raised, raised again by
+    :meth:`result`.
+    """
+
+    def __init__(self, executable, args, at_once=2):
+        self.executable, self.args, self.at_once = executable, list(args), at_once
+        self._results, self._waiting = {}, []
+        self._done = threading.Condition()
+        self._loop = None
+        self._ready = threading.Event()
+        self._failure = None
+        self._thread = threading.Thread(target=self._run, name="surveyor", daemon=True)
+        self._thread.start()
+        self._ready.wait(120)
+        if self._failure is not None:
+            raise self._failure
+
+    def _run(self):
+        try:
+            asyncio.run(self._main())
+        except BaseException as error:  # noqa: BLE001 - handed to whoever waits
+            self._failure = error
+            self._ready.set()
+            with self._done:
+                self._done.notify_all()
+
+    async def _main(self):
+        from playwright.async_api import async_playwright
+
+        async with async_playwright() as pw:
+            browser = await pw.chromium.launch(executable_path=self.executable, args=self.args)
+            self._loop, self._stop = asyncio.get_running_loop(), asyncio.Event()
+            self._slots = asyncio.Semaphore(self.at_once)
+            self._ready.set()
+            self._browser = browser
+            await self._stop.wait()
+            for visit in self._waiting:  # what nobody read any more is not visited
+                visit.cancel()
+            await asyncio.gather(*self._waiting, return_exceptions=True)
+            await browser.close()
+
+    async def _visit(self, key, url, schemes, width, axe_source, screenshots):
+        async with self._slots:
+            try:
+                found = await survey_page(self._browser, url, schemes, width, axe_source,
+                                          screenshots)
+            except Exception as error:  # noqa: BLE001 - raised again in the test that reads it
+                found = error
+        with self._done:
+            self._results[key] = found
+            self._done.notify_all()
+
+    def submit(self, visits):
+        """Queue ``visits``, surveyed in their order, ``at_once`` at a time."""
+        def queue():
+            for visit in visits:
+                self._waiting.append(asyncio.ensure_future(self._visit(*visit)))
+        with self._done:
+            for visit in visits:
+                self._results.setdefault(visit[0], None)
+        self._loop.call_soon_threadsafe(queue)
+
+    def submitted(self, key) -> bool:
+        with self._done:
+            return key in self._results
+
+    def result(self, key, timeout=1800):
+        """The records of the visit ``key`` (submitted before), once it is done."""
+        with self._done:
+            ready = self._done.wait_for(
+                lambda: self._results.get(key) is not None or self._failure is not None, timeout)
+            if self._failure is not None:
+                raise RuntimeError("the surveyor's browser stopped") from self._failure
+            if not ready:
+                raise TimeoutError(f"no survey of {key} after {timeout} s")
+            found = self._results[key]
+        if isinstance(found, Exception):
+            raise found
+        return found
+
+    def close(self):
+        if self._loop is not None and self._thread.is_alive():
+            self._loop.call_soon_threadsafe(self._stop.set)
+        self._thread.join(120)

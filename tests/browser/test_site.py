@@ -63,7 +63,7 @@ def test_the_sideways_check_sees_wide_boxes(survey):
 def test_screenshots_light_and_dark(survey, page, scheme):
     seen = survey(page, scheme)
     assert seen.theme == scheme
-    shot = SCREENSHOTS / f"{page.split('/')[-1]}-{scheme}.png"
+    shot = SCREENSHOTS / f"{page.split('/')[-1]}-{scheme}.jpg"
     assert shot.stat().st_size > 10_000
 
 
