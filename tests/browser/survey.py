@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import asyncio
 import threading
+import time
 from dataclasses import dataclass, field
 
 #: Elements that may be wider than the page, provided they scroll inside their own box.
@@ -110,6 +111,38 @@ def offline_allows(url: str) -> bool:
     return url.startswith(("data:", "blob:")) or host.split(":")[0] in ("127.0.0.1", "localhost")
 
 
+class Requests:
+    """The requests of one page under way, watched through its events: :meth:`quiet` says when
+    none has been under way for a while (what Playwright's ``networkidle`` waits for; watched
+    here so that a request that never ends is named in ``log.failed`` instead of stalling the
+    visit). Failed requests and console errors go to ``log``."""
+
+    QUIET = 0.5  # seconds without a request under way
+
+    def __init__(self, pg, log):
+        self.log, self.loading, self.quiet_since = log, {}, None
+        pg.on("console",
+              lambda m: log.console_errors.append(m.text) if m.type == "error" else None)
+        pg.on("request", lambda req: self.loading.__setitem__(req, req.url))
+        pg.on("requestfinished", lambda req: self.loading.pop(req, None))
+        pg.on("requestfailed", self._failed)
+
+    def _failed(self, req):
+        self.loading.pop(req, None)
+        self.log.failed.append(f"{req.url} ({req.failure})")
+
+    def quiet(self, now: float) -> bool:
+        if self.loading:
+            self.quiet_since = None
+        elif self.quiet_since is None:
+            self.quiet_since = now
+        return self.quiet_since is not None and now - self.quiet_since >= self.QUIET
+
+    def give_up(self, seconds: float):
+        self.log.failed.extend(f"{url} (still loading after {seconds:g} s)"
+                               for url in self.loading.values())
+
+
 def open_offline(browser, url, scheme, width, log):
     """Open ``url`` in a fresh context that lets only localhost through, once MathJax is done.
 
@@ -128,10 +161,14 @@ def open_offline(browser, url, scheme, width, log):
 
     ctx.route("**/*", route)
     pg = ctx.new_page()
-    pg.on("console", lambda m: log.console_errors.append(m.text) if m.type == "error" else None)
-    pg.on("requestfailed", lambda req: log.failed.append(f"{req.url} ({req.failure})"))
+    requests = Requests(pg, log)
     pg.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
-    pg.wait_for_load_state("networkidle", timeout=LOAD_TIMEOUT_MS)
+    deadline = time.monotonic() + LOAD_TIMEOUT_MS / 1000
+    while not requests.quiet(time.monotonic()):
+        if time.monotonic() > deadline:
+            requests.give_up(LOAD_TIMEOUT_MS / 1000)
+            break
+        pg.wait_for_timeout(50)
     if pg.evaluate("typeof window.MathJax !== 'undefined' && !!MathJax.startup"):
         pg.evaluate("MathJax.startup.promise")
     return ctx, pg
@@ -188,19 +225,15 @@ async def survey_page(browser, url, schemes, width, axe_source, screenshots=None
     try:
         await ctx.route("**/*", route)
         pg = await ctx.new_page()
-        loading = {}  # the requests under way
-        pg.on("console",
-              lambda m: log.console_errors.append(m.text) if m.type == "error" else None)
-        pg.on("request", lambda req: loading.__setitem__(req, req.url))
-        pg.on("requestfinished", lambda req: loading.pop(req, None))
-
-        def failed(req):
-            loading.pop(req, None)
-            log.failed.append(f"{req.url} ({req.failure})")
-
-        pg.on("requestfailed", failed)
+        requests = Requests(pg, log)
         await pg.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
-        await network_quiet(loading, log)
+        loop = asyncio.get_running_loop()
+        deadline = loop.time() + LOAD_TIMEOUT_MS / 1000
+        while not requests.quiet(loop.time()):
+            if loop.time() > deadline:
+                requests.give_up(LOAD_TIMEOUT_MS / 1000)
+                break
+            await asyncio.sleep(0.05)
         if await pg.evaluate("typeof window.MathJax !== 'undefined' && !!MathJax.startup"):
             await pg.evaluate("MathJax.startup.promise")
         for scheme in schemes:
@@ -226,23 +259,6 @@ async def survey_page(browser, url, schemes, width, axe_source, screenshots=None
     finally:
         await ctx.close()
     return records
-
-
-async def network_quiet(loading, log, quiet=0.5, timeout=LOAD_TIMEOUT_MS / 1000):
-    """Wait until no request of the page has been under way for ``quiet`` seconds (what
-    Playwright's ``networkidle`` waits for, watched here so that a request that never ends is
-    named in ``log.failed`` instead of stalling the visit)."""
-    loop = asyncio.get_running_loop()
-    deadline, quiet_since = loop.time() + timeout, None
-    while loop.time() < deadline:
-        if loading:
-            quiet_since = None
-        elif quiet_since is None:
-            quiet_since = loop.time()
-        elif loop.time() - quiet_since >= quiet:
-            return
-        await asyncio.sleep(0.05)
-    log.failed.extend(f"{url} (still loading after {timeout:g} s)" for url in loading.values())
 
 
 class Surveyor:
