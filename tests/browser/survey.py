@@ -112,35 +112,47 @@ def offline_allows(url: str) -> bool:
 
 
 class Requests:
-    """The requests of one page under way, watched through its events: :meth:`quiet` says when
-    none has been under way for a while (what Playwright's ``networkidle`` waits for; watched
-    here so that a request that never ends is named in ``log.failed`` instead of stalling the
-    visit). Failed requests and console errors go to ``log``."""
+    """The requests of one page under way, watched through its events: :meth:`pauses` waits
+    until none has been under way for :attr:`QUIET` seconds (what Playwright's ``networkidle``
+    waits for; watched here so that a request that never ends is named in ``log.failed``
+    instead of stalling the visit). Failed requests and console errors go to ``log``.
+    ``clock`` gives the time (``time.monotonic``, the clock of asyncio's loops too)."""
 
     QUIET = 0.5  # seconds without a request under way
 
-    def __init__(self, pg, log):
-        self.log, self.loading, self.quiet_since = log, {}, None
+    def __init__(self, pg, log, clock=time.monotonic):
+        self.log, self.clock, self.loading = log, clock, {}
+        self.since = clock()  # the last time a request started or ended
         pg.on("console",
               lambda m: log.console_errors.append(m.text) if m.type == "error" else None)
-        pg.on("request", lambda req: self.loading.__setitem__(req, req.url))
-        pg.on("requestfinished", lambda req: self.loading.pop(req, None))
+        pg.on("request", self._started)
+        pg.on("requestfinished", self._ended)
         pg.on("requestfailed", self._failed)
 
-    def _failed(self, req):
+    def _started(self, req):
+        self.loading[req], self.since = req.url, self.clock()
+
+    def _ended(self, req):
         self.loading.pop(req, None)
+        self.since = self.clock()
+
+    def _failed(self, req):
+        self._ended(req)
         self.log.failed.append(f"{req.url} ({req.failure})")
 
-    def quiet(self, now: float) -> bool:
-        if self.loading:
-            self.quiet_since = None
-        elif self.quiet_since is None:
-            self.quiet_since = now
-        return self.quiet_since is not None and now - self.quiet_since >= self.QUIET
+    def quiet(self) -> bool:
+        return not self.loading and self.clock() - self.since >= self.QUIET
 
-    def give_up(self, seconds: float):
-        self.log.failed.extend(f"{url} (still loading after {seconds:g} s)"
-                               for url in self.loading.values())
+    def pauses(self, timeout=LOAD_TIMEOUT_MS / 1000, pause=0.05):
+        """The pauses to wait, one after another, until the page is quiet; after ``timeout``
+        seconds, the requests still under way are logged as failed and the pauses end."""
+        deadline = self.clock() + timeout
+        while not self.quiet():
+            if self.clock() > deadline:
+                self.log.failed.extend(f"{url} (still loading after {timeout:g} s)"
+                                       for url in self.loading.values())
+                return
+            yield pause
 
 
 def open_offline(browser, url, scheme, width, log):
@@ -163,12 +175,8 @@ def open_offline(browser, url, scheme, width, log):
     pg = ctx.new_page()
     requests = Requests(pg, log)
     pg.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
-    deadline = time.monotonic() + LOAD_TIMEOUT_MS / 1000
-    while not requests.quiet(time.monotonic()):
-        if time.monotonic() > deadline:
-            requests.give_up(LOAD_TIMEOUT_MS / 1000)
-            break
-        pg.wait_for_timeout(50)
+    for pause in requests.pauses():
+        pg.wait_for_timeout(pause * 1000)
     if pg.evaluate("typeof window.MathJax !== 'undefined' && !!MathJax.startup"):
         pg.evaluate("MathJax.startup.promise")
     return ctx, pg
@@ -227,13 +235,8 @@ async def survey_page(browser, url, schemes, width, axe_source, screenshots=None
         pg = await ctx.new_page()
         requests = Requests(pg, log)
         await pg.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
-        loop = asyncio.get_running_loop()
-        deadline = loop.time() + LOAD_TIMEOUT_MS / 1000
-        while not requests.quiet(loop.time()):
-            if loop.time() > deadline:
-                requests.give_up(LOAD_TIMEOUT_MS / 1000)
-                break
-            await asyncio.sleep(0.05)
+        for pause in requests.pauses():
+            await asyncio.sleep(pause)
         if await pg.evaluate("typeof window.MathJax !== 'undefined' && !!MathJax.startup"):
             await pg.evaluate("MathJax.startup.promise")
         for scheme in schemes:
