@@ -21,9 +21,11 @@ from pathlib import Path
 
 import pytest
 
+from pdlib.exercises.public import EXECUTION_CACHE
+
 ROOT = Path(__file__).resolve().parents[1]
-#: The execution cache every edition of the book reads (Jupyter Book's default place).
-CACHE = ROOT / "_build" / ".jupyter_cache"
+#: The execution cache every edition of the book reads.
+CACHE = ROOT / EXECUTION_CACHE
 
 
 def _is_cell(item) -> bool:

@@ -19,6 +19,9 @@ import yaml
 from .publish import SETTINGS_FILE, apply_settings, load_settings, student_options
 from .student import BEGIN, END, write_student_versions
 
+#: Jupyter Book's execution cache, under the book's root: every edition of the book reads it.
+EXECUTION_CACHE = Path("_build", ".jupyter_cache")
+
 #: Top-level entries that are not part of the book's sources.
 NOT_BOOK = {
     ".git",
@@ -71,7 +74,7 @@ def stage_public(root, destination) -> Path:
     execute = config.setdefault("execute", {})
     execute["exclude_patterns"] = list(execute.get("exclude_patterns", [])) + ["exercises/*"]
     # one execution cache for every build of the book (full, public, PDF), wherever its output goes
-    execute.setdefault("cache", str(root / "_build" / ".jupyter_cache"))
+    execute.setdefault("cache", str(root / EXECUTION_CACHE))
     config_path.write_text(yaml.safe_dump(config, sort_keys=False))
     return destination
 

@@ -22,6 +22,7 @@ import threading
 import numpy as np
 import pytest
 from built_site import AXE, PUBLIC, SITE
+from survey import offline_allows
 
 from pdlib.checks import QUESTIONS
 from pdlib.exercises import site_keys
@@ -120,8 +121,7 @@ class Visit:
 
         def route(r):
             url = r.request.url
-            host = url.split("/")[2].split(":")[0] if "://" in url else ""
-            if url.startswith(("file:", "data:", "blob:")) or host in ("127.0.0.1", "localhost"):
+            if url.startswith("file:") or offline_allows(url):  # the forms also work from disk
                 r.continue_()
             else:
                 self.external.append(url)
