@@ -84,6 +84,18 @@ def test_numpy_and_matplotlib_work_and_the_font_cache_is_reused(tmp_path, mpl_ca
     assert out.seconds < 3, f"second run took {out.seconds:.1f} s"
 
 
+def test_a_later_font_cache_is_a_copy_of_the_first_without_a_new_python(tmp_path, mpl_cache,
+                                                                         monkeypatch):
+    def no_python(*args, **kwargs):
+        raise AssertionError(f"the font cache was built again: {args}")
+
+    monkeypatch.setattr(sandbox.subprocess, "run", no_python)
+    again = prepare_matplotlib_cache(tmp_path / "again")
+    (first,) = mpl_cache.glob("fontlist-*.json")
+    (copy,) = again.glob("fontlist-*.json")
+    assert copy.name == first.name and copy.read_bytes() == first.read_bytes()
+
+
 @pytest.fixture
 def host_server():
     """A TCP server on the host's loopback that accepts for a few seconds; its port."""

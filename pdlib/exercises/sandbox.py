@@ -17,6 +17,7 @@ size are limited per process (``RLIMIT_CPU``, ``RLIMIT_FSIZE``) everywhere.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import functools
 import os
@@ -220,15 +221,33 @@ def prepare_matplotlib_cache(folder) -> Path:
     -------
     Path
         ``folder``, for :func:`run`'s ``mpl_cache``: each run gets a copy, never rebuilds it.
+
+    Notes
+    -----
+    The cache is built by a Python of its own once per process (half a second here); later
+    calls copy that first one, kept in a temporary folder removed when the process ends.
     """
     folder = Path(folder).resolve()
     folder.mkdir(parents=True, exist_ok=True)
-    env = environment(folder, None)
-    env["MPLCONFIGDIR"] = str(folder)
-    subprocess.run([sys.executable, "-c", "import matplotlib.font_manager"], cwd=folder, env=env,
-                   check=True, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                   stderr=subprocess.DEVNULL, timeout=600)
+    with _BUILT_LOCK:
+        if _BUILT and any(_BUILT[0].glob("fontlist-*.json")):
+            shutil.copytree(_BUILT[0], folder, dirs_exist_ok=True)
+            return folder
+        env = environment(folder, None)
+        env["MPLCONFIGDIR"] = str(folder)
+        subprocess.run([sys.executable, "-c", "import matplotlib.font_manager"], cwd=folder,
+                       env=env, check=True, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL, timeout=600)
+        kept = Path(tempfile.mkdtemp(prefix="pdlib-mpl-cache-"))
+        atexit.register(shutil.rmtree, kept, ignore_errors=True)
+        shutil.copytree(folder, kept, dirs_exist_ok=True)
+        _BUILT[:] = [kept]
     return folder
+
+
+#: The first font cache this process built (see :func:`prepare_matplotlib_cache`).
+_BUILT: list[Path] = []
+_BUILT_LOCK = threading.Lock()
 
 
 def environment(workdir: Path, extra: dict | None) -> dict[str, str]:

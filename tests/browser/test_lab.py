@@ -81,19 +81,21 @@ def test_keyboard_moves_damping_across_critical_and_the_regime_follows(lab):
     p = params(page, root)
     bc = 2.0 * math.sqrt(p["k"] * p["m"])
     assert p["b"] < bc and field(root, "regime").get_attribute("data-value") == "underdamped"
-    path = root.locator("path.pdlab-path-x")
-    seen, last_d = set(), path.get_attribute("d")
+    read = """root => ({params: JSON.parse(root.dataset.params),
+                        regime: root.querySelector("[data-field='regime']").dataset.value,
+                        zeta: root.querySelector("[data-field='zeta']").dataset.value,
+                        d: root.querySelector("path.pdlab-path-x").getAttribute("d")})"""
+    seen, last_d = set(), root.evaluate(read)["d"]
     slider.focus()
     for _ in range(60):
         press_and_wait(page, root, slider, "ArrowRight")
-        p = params(page, root)
-        regime = field(root, "regime").get_attribute("data-value")
+        shown = root.evaluate(read)  # what the lab shows once redrawn, read in one go
+        p, regime = shown["params"], shown["regime"]
         assert regime == pdlib.regime(p["m"], p["k"], p["b"]), (p, regime)
         seen.add(regime)
-        d = path.get_attribute("d")
-        assert d != last_d, "the plot of x(t) did not change with b"
-        last_d = d
-        assert float(field(root, "zeta").get_attribute("data-value")) == pytest.approx(
+        assert shown["d"] != last_d, "the plot of x(t) did not change with b"
+        last_d = shown["d"]
+        assert float(shown["zeta"]) == pytest.approx(
             pdlib.damping_ratio(p["m"], p["k"], p["b"]), rel=1e-12
         )
         if p["b"] > bc + 0.5:

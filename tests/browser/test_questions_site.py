@@ -53,6 +53,10 @@ class _Quiet(http.server.SimpleHTTPRequestHandler):
         pass
 
 
+class _Server(http.server.ThreadingHTTPServer):
+    request_queue_size = 64  # a browser opens several connections at once
+
+
 @pytest.fixture(scope="module")
 def certificate(tmp_path_factory):
     """A self-signed certificate for 127.0.0.1, made with openssl."""
@@ -94,11 +98,15 @@ def serve(certificate):
                     + (" SOLUTIONS=0" if edition == "public" else "")
                 )
             handler = functools.partial(_Quiet, directory=str(root))
-            server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+            server = _Server(("127.0.0.1", 0), handler)
             if scheme == "https":
                 context = ssl.SSLContext(ssl.PROTOCOL_TLS_SERVER)
                 context.load_cert_chain(*map(str, certificate))
-                server.socket = context.wrap_socket(server.socket, server_side=True)
+                # each connection's handshake in its own thread, not in the accepting one (a
+                # handshake there held up the next connections: Chromium gave up on a request
+                # with ERR_TOO_MANY_RETRIES)
+                server.socket = context.wrap_socket(server.socket, server_side=True,
+                                                    do_handshake_on_connect=False)
             threading.Thread(target=server.serve_forever, daemon=True).start()
             servers[edition, scheme] = (server, f"{scheme}://127.0.0.1:{server.server_port}/")
         return servers[edition, scheme][1]
@@ -107,6 +115,30 @@ def serve(certificate):
     for server, _ in servers.values():
         server.shutdown()
         server.server_close()
+
+
+#: Gives a form each answer in turn (a choice's radio button clicked, or a number typed into its
+#: field with an input event), clicks Check, and reads the role="status" element after the
+#: click's handlers (and any task they queue) have run.
+ANSWER_EACH = """async ([id, answers]) => {
+    const form = document.querySelector(`form[data-question="${id}"]`);
+    const check = [...form.querySelectorAll('button')].find(b => b.textContent.trim() === 'Check');
+    const verdicts = [];
+    for (const answer of answers) {
+        const radio = [...form.querySelectorAll('input[type=radio]')].find(r => r.value === answer);
+        if (radio) radio.click();
+        else {
+            const field = form.querySelector('input.checked-question-value');
+            field.value = answer;
+            field.dispatchEvent(new Event('input', {bubbles: true}));
+        }
+        check.click();
+        await new Promise(resolve => setTimeout(resolve, 0));
+        const status = form.querySelector('[role=status]');
+        verdicts.push([status.getAttribute('data-status'), status.textContent]);
+    }
+    return verdicts;
+}"""
 
 
 class Visit:
@@ -154,6 +186,13 @@ class Visit:
         status = self.form(question_id).get_by_role("status")
         return status.get_attribute("data-status"), status.text_content()
 
+    def answer_each(self, question_id: str, answers: list[str]) -> list[tuple[str, str]]:
+        """The verdict of each answer, given one after another in the page itself: the option
+        clicked or the number typed in, then the form's Check button clicked, as
+        :meth:`choose` and :meth:`enter` do through Playwright's input (one round trip for
+        all the answers instead of several for each)."""
+        return [tuple(v) for v in self.page.evaluate(ANSWER_EACH, [question_id, answers])]
+
     def close(self):
         self.context.close()
 
@@ -185,9 +224,10 @@ def test_every_option_of_every_choice_question_gets_the_notebook_s_message(serve
         assert form.locator("input[type=radio]").evaluate_all(
             "els => els.map(e => e.value)"
         ) == list(question.options)
-        for option in question.options:
-            verdict = question.judge(option)
-            assert v.choose(question.id, option) == (verdict.status, verdict.message)
+        first, *others = question.options  # the first through Playwright's input
+        verdicts = [v.choose(question.id, first)] + v.answer_each(question.id, others)
+        assert verdicts == [(question.judge(o).status, question.judge(o).message)
+                            for o in question.options]
     for v in pages.values():
         assert v.errors == [] and v.external == []
 
@@ -200,11 +240,13 @@ def test_numbers_inside_and_outside_the_precision(serve, visit, edition):
         inside = [reference, reference * (1 + rtol / 3), reference * (1 - rtol / 3)]
         outside = [reference * (1 + 3 * rtol), reference * (1 - 3 * rtol), -reference]
         hinted = [h.resolve() for h in question.hints]
-        for value in inside + outside + hinted:
-            verdict = question.judge(value)
-            expected = "passed" if value in inside else "failed"
-            assert verdict.status == expected  # the notebook agrees that it should
-            assert v.enter(question.id, repr(value)) == (expected, verdict.message), value
+        values = inside + outside + hinted
+        verdicts = [question.judge(value) for value in values]
+        expected = ["passed" if value in inside else "failed" for value in values]
+        assert [x.status for x in verdicts] == expected  # the notebook agrees that they should
+        first, *others = map(repr, values)  # the first through Playwright's input
+        got = [v.enter(question.id, first)] + v.answer_each(question.id, others)
+        assert got == [(x.status, x.message) for x in verdicts], values
         status, message = v.enter(question.id, "twelve")
         assert status == "failed" and "is not a number" in message
         assert v.errors == [] and v.external == []
