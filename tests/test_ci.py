@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import yaml
@@ -47,3 +49,12 @@ def test_ci_installs_what_make_test_needs():
         assert f"missing+=({package}" in text or f" {package})" in text, package
     assert text.rstrip().endswith("make test")
     assert "PDLIB_REQUIRE_BROWSER=1" in text and "PDLIB_REQUIRE_SANDBOX=1" in text
+
+
+def test_importing_jsonschema_compiles_no_grammar():
+    """constraints.txt keeps jsonschema below 4.24, whose format extra imports rfc3987-syntax
+    (a grammar compiled at import, 1.2 s in each of the many processes that read notebooks)."""
+    out = subprocess.run([sys.executable, "-c", "import nbformat, sys;"
+                          "print('rfc3987_syntax' in sys.modules, 'lark' in sys.modules)"],
+                         capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "False"]
