@@ -148,16 +148,19 @@ lint: install
 
 # The linter, unit tests, the lab's core under node, every notebook under nbval, the PDF edition, the public
 # site checked for solutions and published, the strict build of the full site, then the sites and
-# the PDF in a browser.
+# the PDF in a browser. The lab's core under node beside the PDF's build, and the two sites' builds side by side (each
+# building mostly on one core), each job's output printed whole when it ends.
+# (`+`: a line that names $(MAKE) through a variable is run by `make -n` too only when marked.)
+PAIR := $(MAKE) -j2 --output-sync=target
+# The PDF is printed by Chromium: without one (and without PDLIB_REQUIRE_BROWSER=1) it is left out.
+PDF_IN_TEST := $(if $(or $(wildcard $(or $(PDLIB_CHROMIUM),/usr/bin/chromium)),$(filter 1,$(PDLIB_REQUIRE_BROWSER))),pdf)
 test: install
 	$(MAKE) lint
 	$(MAKE) test-units
-	$(MAKE) test-js
-	@if [ -x "$${PDLIB_CHROMIUM:-/usr/bin/chromium}" ] || [ "$$PDLIB_REQUIRE_BROWSER" = 1 ]; then \
-	    $(MAKE) pdf; else echo "make pdf skipped: no Chromium (the browser tests skip too)"; fi
-	$(MAKE) test-public
+	$(if $(PDF_IN_TEST),,@echo "make pdf skipped: no Chromium (the browser tests skip too)")
+	+$(PAIR) test-js $(PDF_IN_TEST)
+	+$(PAIR) test-public book
 	$(MAKE) publish
-	$(MAKE) book
 	$(MAKE) test-browser
 
 # The published course in _build/publish/ (README, "Publishing the course"): site/ (a copy of

@@ -46,7 +46,8 @@ def test_make_test_runs_every_edition_and_test_the_readme_names():
     ran = out.stdout
     for target in ("lint", "test-units", "test-js", "test-public", "publish", "book",
                    "test-browser"):
-        assert re.search(rf"^make {re.escape(target)}$", ran, flags=re.M), target
+        assert re.search(rf"^make( -\S+)* ([\w-]+ )*{re.escape(target)}( |$)", ran,
+                         flags=re.M), target
     # test-units is test-py and test-nb in one run: the same tests, the same notebooks
     units, py, nb = (dry_run(t).stdout.split() for t in ("test-units", "test-py", "test-nb"))
     assert py[0] == units[0] and set(py[1:]) | set(nb[1:]) == set(units[1:]), (units, py, nb)
