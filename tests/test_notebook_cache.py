@@ -32,11 +32,17 @@ def notebook(path, cells):
     return nb
 
 
-def run(tmp_path, cells):
-    """nbval on a notebook of ``cells`` in a pytest of its own, the plugin keeping it in a cache
-    under ``tmp_path``. (Not pytester: it drops the modules a test imported, and SQLAlchemy's
-    compiled parts do not survive being imported again.)"""
-    cache_dir, folder = tmp_path / "cache", tmp_path / "run"
+FAILING = ["x = 1", "raise ValueError('no')", "x + 1"]
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """nbval on two notebooks, one of :data:`CELLS` and one with a failing cell, in a pytest of
+    its own, the plugin keeping what it may in a cache; ``(cache, passing, failing)``. (Not
+    pytester: it drops the modules a test imported, and SQLAlchemy's compiled parts do not
+    survive being imported again.)"""
+    base = tmp_path_factory.mktemp("nbval-cache")
+    cache_dir, folder = base / "cache", base / "run"
     folder.mkdir()
     (folder / "conftest.py").write_text(f"""
 import sys
@@ -47,14 +53,17 @@ from notebook_cache import NotebookCache
 def pytest_configure(config):
     config.pluginmanager.register(NotebookCache(Path({str(cache_dir)!r})), "notebook-cache")
 """)
-    nb = notebook(folder / "page.ipynb", cells)
-    subprocess.run([sys.executable, "-m", "pytest", "-q", "--nbval-lax", "-p", "no:cacheprovider",
-                    "page.ipynb"], cwd=folder, capture_output=True, timeout=300)
-    return get_cache(str(cache_dir)), nb
+    passing = notebook(folder / "page.ipynb", CELLS)
+    failing = notebook(folder / "failing.ipynb", FAILING)
+    out = subprocess.run([sys.executable, "-m", "pytest", "-q", "--nbval-lax", "-p",
+                          "no:cacheprovider", "page.ipynb", "failing.ipynb"], cwd=folder,
+                         capture_output=True, text=True, timeout=300)
+    assert "1 failed" in out.stdout, out.stdout + out.stderr  # the failing cell, and only it
+    return get_cache(str(cache_dir)), passing, failing
 
 
-def test_a_notebook_run_through_is_found_by_the_books_lookup_with_its_outputs(tmp_path):
-    cache, nb = run(tmp_path, CELLS)
+def test_a_notebook_run_through_is_found_by_the_books_lookup_with_its_outputs(runs):
+    cache, nb, _ = runs
     record = cache.match_cache_notebook(nb)  # what myst-nb's cache mode calls
     _, merged = cache.merge_match_into_notebook(nb)
     code = [cell for cell in merged.cells if cell.cell_type == "code"]
@@ -69,8 +78,8 @@ def test_a_notebook_run_through_is_found_by_the_books_lookup_with_its_outputs(tm
     nbformat.validate(merged)
 
 
-def test_a_notebook_with_a_failing_cell_is_not_kept(tmp_path):
-    cache, nb = run(tmp_path, ["x = 1", "raise ValueError('no')", "x + 1"])
-    assert cache.list_cache_records() == []
+def test_a_notebook_with_a_failing_cell_is_not_kept(runs):
+    cache, passing, failing = runs
+    assert [Path(r.uri).name for r in cache.list_cache_records()] == ["page.ipynb"]
     with pytest.raises(KeyError):
-        cache.match_cache_notebook(nb)
+        cache.match_cache_notebook(failing)

@@ -152,6 +152,25 @@ class PageLog:
         self.console_errors, self.failed, self.external = [], [], []
 
 
+@pytest.fixture(scope="module")
+def shared_page(browser, site_url):
+    """As :func:`open_page`, but each page (path, mode, width) is opened once per test module and
+    shared by the tests that ask for it: for tests that leave the page as they found it."""
+    opened = {}
+
+    def _open(path: str, color_scheme: str = "light", width: int = 1280):
+        key = (path, color_scheme, width)
+        if key not in opened:
+            log = PageLog()
+            ctx, page = open_offline(browser, site_url + path, color_scheme, width, log)
+            opened[key] = (ctx, page, log)
+        return opened[key][1:]
+
+    yield _open
+    for ctx, _, _ in opened.values():
+        ctx.close()
+
+
 @pytest.fixture
 def open_page(browser, site_url):
     """Open a site page in a fresh context that records errors and blocks the network."""

@@ -213,13 +213,29 @@ def visit(browser):
 EDITIONS = ["full", "public"]
 
 
+@pytest.fixture(scope="module")
+def answered(browser, serve):
+    """``answered(edition, question)``: the page of ``question`` on the site of ``edition``,
+    visited once for all the tests of this module that only give its forms answers (each
+    answer replaces the last one's verdict)."""
+    visits = {}
+
+    def _visit(edition: str, question) -> Visit:
+        key = (edition, question.notebook)
+        if key not in visits:
+            visits[key] = Visit(browser, serve(edition) + page_of(question))
+        return visits[key]
+
+    yield _visit
+    for v in visits.values():
+        v.close()
+
+
 @pytest.mark.parametrize("edition", EDITIONS)
-def test_every_option_of_every_choice_question_gets_the_notebook_s_message(serve, visit, edition):
+def test_every_option_of_every_choice_question_gets_the_notebook_s_message(answered, edition):
     pages = {}
     for question in CHOICES:
-        if question.notebook not in pages:
-            pages[question.notebook] = visit(serve(edition) + page_of(question))
-        v = pages[question.notebook]
+        v = pages[question.notebook] = answered(edition, question)
         form = v.form(question.id)
         assert form.locator("input[type=radio]").evaluate_all(
             "els => els.map(e => e.value)"
@@ -233,9 +249,9 @@ def test_every_option_of_every_choice_question_gets_the_notebook_s_message(serve
 
 
 @pytest.mark.parametrize("edition", EDITIONS)
-def test_numbers_inside_and_outside_the_precision(serve, visit, edition):
+def test_numbers_inside_and_outside_the_precision(answered, edition):
     for question in NUMBERS:
-        v = visit(serve(edition) + page_of(question))
+        v = answered(edition, question)
         reference, rtol = question.expected(), question.rtol
         inside = [reference, reference * (1 + rtol / 3), reference * (1 - rtol / 3)]
         outside = [reference * (1 + 3 * rtol), reference * (1 - 3 * rtol), -reference]
@@ -253,9 +269,9 @@ def test_numbers_inside_and_outside_the_precision(serve, visit, edition):
 
 
 @pytest.mark.parametrize("edition", EDITIONS)
-def test_the_page_s_routines_are_python_s(serve, visit, edition):
+def test_the_page_s_routines_are_python_s(answered, edition):
     """SHA-256, the grid, :g and the verdict, in the page, against hashlib and site_keys."""
-    v = visit(serve(edition) + page_of(NUMBERS[0]))
+    v = answered(edition, NUMBERS[0])
     rng = np.random.default_rng(11)
     texts = ["", "abc", "é ✔ \u0000 x", *("q" * n for n in (54, 55, 56, 63, 64, 65, 119, 200))]
     texts += ["".join(map(chr, rng.integers(32, 0x2FFF, int(n)))) for n in rng.integers(0, 150, 40)]
