@@ -29,6 +29,10 @@ from pdlib.exercises import site_keys
 
 CHOICES = [q for q in QUESTIONS.values() if q.kind == "choice"]
 NUMBERS = [q for q in QUESTIONS.values() if q.kind == "number"]
+#: A choice question of three options or more and a number question on one page: the tests that
+#: use both load one page.
+BOTH = next((c, n) for n in NUMBERS for c in CHOICES
+            if c.notebook == n.notebook and len(c.options) >= 3)
 
 #: Run before any page script: the page must not need the browser's crypto.subtle (missing on
 #: plain http from another host).
@@ -325,7 +329,7 @@ def test_the_page_s_routines_are_python_s(answered, edition):
 
 @pytest.mark.parametrize("edition", EDITIONS)
 def test_the_forms_answer_from_the_keyboard(serve, visit, edition):
-    choice = next(q for q in CHOICES if len(q.options) >= 3)
+    choice, number = BOTH
     v = visit(serve(edition) + page_of(choice))
     page = v.page
     form = v.form(choice.id)
@@ -339,8 +343,6 @@ def test_the_forms_answer_from_the_keyboard(serve, visit, edition):
     verdict = choice.judge(choice.options[1])
     assert v.verdict(choice.id) == (verdict.status, verdict.message)
 
-    number = NUMBERS[0]
-    v = visit(serve(edition) + page_of(number))
     field = v.form(number.id).locator("input.checked-question-value")
     field.focus()
     v.page.keyboard.type(repr(number.expected()))
@@ -351,18 +353,15 @@ def test_the_forms_answer_from_the_keyboard(serve, visit, edition):
 @pytest.mark.parametrize("edition", EDITIONS)
 @pytest.mark.parametrize("scheme", ["file", "https"])
 def test_the_forms_work_on_file_and_https(serve, visit, edition, scheme):
-    choice, number = CHOICES[0], NUMBERS[-1]
-    for question in (choice, number):
-        base = site_of(edition).as_uri() + "/" if scheme == "file" else serve(edition, "https")
-        v = visit(base + page_of(question))
-        if question.kind == "choice":
-            right = next(o for o in question.options if question.judge(o).status == "passed")
-            assert v.choose(question.id, right) == ("passed", question.judge(right).message)
-        else:
-            wrong = question.expected() * 1.01
-            assert v.enter(question.id, repr(wrong)) == ("failed", question.judge(wrong).message)
-        assert v.page.evaluate("window.crypto.subtle === undefined")
-        assert v.errors == [] and v.external == []
+    choice, number = BOTH
+    base = site_of(edition).as_uri() + "/" if scheme == "file" else serve(edition, "https")
+    v = visit(base + page_of(choice))
+    right = next(o for o in choice.options if choice.judge(o).status == "passed")
+    assert v.choose(choice.id, right) == ("passed", choice.judge(right).message)
+    wrong = number.expected() * 1.01
+    assert v.enter(number.id, repr(wrong)) == ("failed", number.judge(wrong).message)
+    assert v.page.evaluate("window.crypto.subtle === undefined")
+    assert v.errors == [] and v.external == []
 
 
 @pytest.mark.parametrize("edition", EDITIONS)
