@@ -146,14 +146,15 @@ test-browser: install
 lint: install
 	$(BIN)/ruff check .
 
-# The linter, unit tests, the lab's core under node, every notebook under nbval, the PDF edition, the public
-# site checked for solutions and published, the strict build of the full site, then the sites and
-# the PDF in a browser. The lab's core under node beside the PDF's build, and the two sites' builds side by side (each
-# building mostly on one core), each job's output printed whole when it ends.
-# (`+`: a line that names $(MAKE) through a variable is run by `make -n` too only when marked.)
+# The linter, unit tests and every notebook under nbval; the lab's core under node beside the PDF
+# edition; the public site (checked for solutions) beside the strict build of the full site; the
+# published folder; then the sites and the PDF in a browser. Each pair runs as make -j2 (each
+# build runs mostly on one core), each job's output printed whole when it ends. (`+`: `make -n`
+# runs a line that reaches $(MAKE) through a variable only when it is so marked.)
 PAIR := $(MAKE) -j2 --output-sync=target
 # The PDF is printed by Chromium: without one (and without PDLIB_REQUIRE_BROWSER=1) it is left out.
-PDF_IN_TEST := $(if $(or $(wildcard $(or $(PDLIB_CHROMIUM),/usr/bin/chromium)),$(filter 1,$(PDLIB_REQUIRE_BROWSER))),pdf)
+CHROMIUM_HERE := $(wildcard $(or $(PDLIB_CHROMIUM),/usr/bin/chromium))
+PDF_IN_TEST := $(if $(or $(CHROMIUM_HERE),$(filter 1,$(PDLIB_REQUIRE_BROWSER))),pdf)
 test: install
 	$(MAKE) lint
 	$(MAKE) test-units

@@ -79,7 +79,7 @@ def test_a_notebook_run_through_is_found_by_the_books_lookup_with_its_outputs(ru
 
 
 def test_a_notebook_with_a_failing_cell_is_not_kept(runs):
-    cache, passing, failing = runs
+    cache, _, failing = runs
     assert [Path(r.uri).name for r in cache.list_cache_records()] == ["page.ipynb"]
     with pytest.raises(KeyError):
         cache.match_cache_notebook(failing)

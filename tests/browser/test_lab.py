@@ -78,18 +78,19 @@ def test_keyboard_moves_damping_across_critical_and_the_regime_follows(lab):
     page, _ = lab
     root = page.locator("div.pdlab").first
     slider = root.get_by_role("slider", name="Damping b")
-    p = params(page, root)
-    bc = 2.0 * math.sqrt(p["k"] * p["m"])
-    assert p["b"] < bc and field(root, "regime").get_attribute("data-value") == "underdamped"
     read = """root => ({params: JSON.parse(root.dataset.params),
                         regime: root.querySelector("[data-field='regime']").dataset.value,
                         zeta: root.querySelector("[data-field='zeta']").dataset.value,
                         d: root.querySelector("path.pdlab-path-x").getAttribute("d")})"""
-    seen, last_d = set(), root.evaluate(read)["d"]
+    shown = root.evaluate(read)  # what the lab shows, read in one go
+    p = shown["params"]
+    bc = 2.0 * math.sqrt(p["k"] * p["m"])
+    assert p["b"] < bc and shown["regime"] == "underdamped"
+    seen, last_d = set(), shown["d"]
     slider.focus()
     for _ in range(60):
         press_and_wait(page, root, slider, "ArrowRight")
-        shown = root.evaluate(read)  # what the lab shows once redrawn, read in one go
+        shown = root.evaluate(read)
         p, regime = shown["params"], shown["regime"]
         assert regime == pdlib.regime(p["m"], p["k"], p["b"]), (p, regime)
         seen.add(regime)

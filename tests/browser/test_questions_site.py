@@ -246,8 +246,7 @@ def test_every_option_of_every_choice_question_gets_the_notebook_s_message(answe
         ) == list(question.options)
         first, *others = question.options  # the first through Playwright's input
         verdicts = [v.choose(question.id, first)] + v.answer_each(question.id, others)
-        assert verdicts == [(question.judge(o).status, question.judge(o).message)
-                            for o in question.options]
+        assert verdicts == [(j.status, j.message) for j in map(question.judge, question.options)]
     for v in pages.values():
         assert v.errors == [] and v.external == []
 
