@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 from built_site import AXE, ROOT, SCREENSHOTS, SITE, toc_pages
-from survey import Surveyor, open_offline
+from survey import PageLog, Surveyor, Tab
 
 CHROMIUM = os.environ.get("PDLIB_CHROMIUM", "/usr/bin/chromium")
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -145,43 +145,74 @@ def survey(surveyor):
     return _survey
 
 
-class PageLog:
-    """What a page did while loading: console errors, failed and non-local requests."""
+class Tabs:
+    """The tabs of the tests' browser (survey.Tab), each kept for visit after visit: a test
+    takes one per page it opens and gives it back when it ends. ``take(**options)`` gives a tab
+    whose context was made with those options (see :class:`survey.Tab`)."""
 
-    def __init__(self):
-        self.console_errors, self.failed, self.external = [], [], []
+    def __init__(self, browser):
+        self.browser, self.free = browser, {}
+
+    def take(self, **options) -> Tab:
+        key = tuple(sorted(options.items()))
+        free = self.free.setdefault(key, [])
+        tab = free.pop() if free else Tab(self.browser, **options)
+        tab.key = key
+        return tab
+
+    def give_back(self, tab: Tab):
+        if tab.page.is_closed():
+            tab.close()
+        else:
+            self.free[tab.key].append(tab)
+
+    def close(self):
+        for free in self.free.values():
+            for tab in free:
+                tab.close()
+
+
+@pytest.fixture(scope="session")
+def tabs(browser):
+    """The session's :class:`Tabs`."""
+    pool = Tabs(browser)
+    yield pool
+    pool.close()
 
 
 @pytest.fixture(scope="module")
-def shared_page(browser, site_url):
-    """As :func:`open_page`, but each page (path, mode, width) is opened once per test module and
-    shared by the tests that ask for it: for tests that leave the page as they found it."""
+def shared_page(tabs, site_url):
+    """As :func:`open_page`, but a page (path, mode, width) asked for again is not loaded again
+    while it is the one open: for tests that leave the page as they found it. (Loading the next
+    page in the same tab costs less than keeping each page in a tab of its own.)"""
     opened = {}
 
     def _open(path: str, color_scheme: str = "light", width: int = 1280):
         key = (path, color_scheme, width)
         if key not in opened:
-            log = PageLog()
-            ctx, page = open_offline(browser, site_url + path, color_scheme, width, log)
-            opened[key] = (ctx, page, log)
+            for tab, _, _ in opened.values():
+                tabs.give_back(tab)
+            opened.clear()
+            log, tab = PageLog(), tabs.take()
+            opened[key] = (tab, tab.open(site_url + path, color_scheme, width, log), log)
         return opened[key][1:]
 
     yield _open
-    for ctx, _, _ in opened.values():
-        ctx.close()
+    for tab, _, _ in opened.values():
+        tabs.give_back(tab)
 
 
 @pytest.fixture
-def open_page(browser, site_url):
-    """Open a site page in a fresh context that records errors and blocks the network."""
-    contexts = []
+def open_page(tabs, site_url):
+    """Open a site page offline (only this machine let through), with its errors recorded, in
+    a tab that starts as a first visit would (survey.Tab); returns the page and its PageLog."""
+    taken = []
 
     def _open(path: str, color_scheme: str = "light", width: int = 1280):
-        log = PageLog()
-        ctx, page = open_offline(browser, site_url + path, color_scheme, width, log)
-        contexts.append(ctx)
-        return page, log
+        log, tab = PageLog(), tabs.take()
+        taken.append(tab)
+        return tab.open(site_url + path, color_scheme, width, log), log
 
     yield _open
-    for ctx in contexts:
-        ctx.close()
+    for tab in taken:
+        tabs.give_back(tab)

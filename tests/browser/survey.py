@@ -8,6 +8,14 @@ The tests then assert on the record.
 
 The surveys run in a :class:`Surveyor`: a thread with a browser of its own that visits the
 pages, two at a time, while the other browser tests go on; a test waits for the record it reads.
+
+Every visit, here and in the other browser tests, is made in a tab kept from one visit to the
+next (:class:`Tab`, :class:`AsyncTab`), as a reader goes from page to page: a page loaded in a
+fresh browser context costs about twice the CPU time of one loaded in a tab that has shown the
+site before (the renderer process, its fonts and its compiled scripts are kept). Each visit
+still starts as a first one would: the tab has forgotten the site's storage and cookies, has
+left the last page for ``about:blank``, and has the visit's width and colour mode; what the
+visit requested and logged goes to that visit's log alone.
 """
 
 from __future__ import annotations
@@ -100,15 +108,23 @@ class Survey:
     axe: list = field(default_factory=list)
 
 
+class PageLog:
+    """What a page did while loading: console errors, failed and non-local requests."""
+
+    def __init__(self):
+        self.console_errors, self.failed, self.external = [], [], []
+
+
 #: How long a page may take to load: the surveys load pages side by side with the other tests.
 LOAD_TIMEOUT_MS = 120_000
 
 
 def offline_allows(url: str) -> bool:
     """Whether an offline visit lets a request for ``url`` through: only this machine's own
-    addresses, data: and blob:."""
+    addresses and files, data: and blob:."""
     host = url.split("/")[2] if "://" in url else ""
-    return url.startswith(("data:", "blob:")) or host.split(":")[0] in ("127.0.0.1", "localhost")
+    return (url.startswith(("data:", "blob:", "file:"))
+            or host.split(":")[0] in ("127.0.0.1", "localhost"))
 
 
 class Requests:
@@ -123,11 +139,19 @@ class Requests:
     def __init__(self, pg, log, clock=time.monotonic):
         self.log, self.clock, self.loading = log, clock, {}
         self.since = clock()  # the last time a request started or ended
-        pg.on("console",
-              lambda m: log.console_errors.append(m.text) if m.type == "error" else None)
-        pg.on("request", self._started)
-        pg.on("requestfinished", self._ended)
-        pg.on("requestfailed", self._failed)
+        self._listening = {"console": self._console, "request": self._started,
+                           "requestfinished": self._ended, "requestfailed": self._failed}
+        for event, handler in self._listening.items():
+            pg.on(event, handler)
+
+    def stop(self, pg):
+        """Stop listening to ``pg`` (the tab's next visit has a log of its own)."""
+        for event, handler in self._listening.items():
+            pg.remove_listener(event, handler)
+
+    def _console(self, message):
+        if message.type == "error":
+            self.log.console_errors.append(message.text)
 
     def _started(self, req):
         self.loading[req], self.since = req.url, self.clock()
@@ -155,31 +179,113 @@ class Requests:
             yield pause
 
 
-def open_offline(browser, url, scheme, width, log):
-    """Open ``url`` in a fresh context that lets only localhost through, once MathJax is done.
+#: Run in the page a visit leaves, before ``about:blank``: the next visit finds no storage.
+FORGET = "() => { try { localStorage.clear(); sessionStorage.clear(); } catch (e) {} }"
 
-    ``browser`` is one of Playwright's synchronous API. Requests elsewhere are refused and
-    listed in ``log.external``; failed requests and console errors go to ``log.failed`` and
-    ``log.console_errors``. Returns the context and the page.
+
+def _external(tab, r):
+    """Whether the request of route ``r`` leaves this machine (then listed in the visit's log)."""
+    if offline_allows(r.request.url):
+        return False
+    if tab.log is not None:
+        tab.log.external.append(r.request.url)
+    return True
+
+
+class Tab:
+    """A page of Playwright's synchronous API kept from one visit to the next, in a context of
+    its own that lets only this machine through (see the module's docstring).
+
+    :meth:`open` loads a page as a first visit would and returns it; requests elsewhere are
+    refused and listed in ``log.external``, failed requests and console errors go to
+    ``log.failed`` and ``log.console_errors``. ``context_options`` go to ``new_context``.
     """
-    ctx = browser.new_context(viewport={"width": width, "height": 900}, color_scheme=scheme)
 
-    def route(r):
-        if offline_allows(r.request.url):
-            r.continue_()
-        else:
-            log.external.append(r.request.url)
-            r.abort()
+    def __init__(self, browser, init_script=None, **context_options):
+        self.log, self._requests, self._also = None, None, {}
+        self.context = browser.new_context(**context_options)
+        if init_script is not None:
+            self.context.add_init_script(init_script)
+        self.context.route("**/*", lambda r: r.abort() if _external(self, r) else r.continue_())
+        self.page = self.context.new_page()
 
-    ctx.route("**/*", route)
-    pg = ctx.new_page()
-    requests = Requests(pg, log)
-    pg.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
-    for pause in requests.pauses():
-        pg.wait_for_timeout(pause * 1000)
-    if pg.evaluate("typeof window.MathJax !== 'undefined' && !!MathJax.startup"):
-        pg.evaluate("MathJax.startup.promise")
-    return ctx, pg
+    def forget(self):
+        """End the last visit: its listeners off, the site's storage and cookies cleared, the
+        page left for ``about:blank``."""
+        if self._requests is not None:
+            self._requests.stop(self.page)
+            for event, handler in self._also.items():
+                self.page.remove_listener(event, handler)
+            self.log, self._requests, self._also = None, None, {}
+        if not self.page.url.startswith("about:"):
+            self.page.evaluate(FORGET)
+        self.context.clear_cookies()
+        self.page.goto("about:blank")
+
+    def open(self, url, scheme, width, log, settle=True, also=None):
+        """Load ``url`` at ``width`` in colour mode ``scheme``; with ``settle``, wait until no
+        request has been under way for a while and MathJax is done. ``also`` maps more of the
+        page's events to handlers, for this visit only."""
+        self.forget()
+        pg = self.page
+        pg.set_viewport_size({"width": width, "height": 900})
+        pg.emulate_media(color_scheme=scheme)
+        self.log, self._requests, self._also = log, Requests(pg, log), dict(also or {})
+        for event, handler in self._also.items():
+            pg.on(event, handler)
+        pg.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
+        if settle:
+            for pause in self._requests.pauses():
+                pg.wait_for_timeout(pause * 1000)
+            if pg.evaluate("typeof window.MathJax !== 'undefined' && !!MathJax.startup"):
+                pg.evaluate("MathJax.startup.promise")
+        return pg
+
+    def close(self):
+        self.context.close()
+
+
+class AsyncTab:
+    """:class:`Tab` for Playwright's asynchronous API (the surveys' thread); made by
+    :meth:`new`."""
+
+    @classmethod
+    async def new(cls, browser, **context_options):
+        tab = cls()
+        tab.log, tab._requests = None, None
+        tab.context = await browser.new_context(**context_options)
+
+        async def route(r):
+            await (r.abort() if _external(tab, r) else r.continue_())
+
+        await tab.context.route("**/*", route)
+        tab.page = await tab.context.new_page()
+        return tab
+
+    async def forget(self):
+        if self._requests is not None:
+            self._requests.stop(self.page)
+            self.log = self._requests = None
+        if not self.page.url.startswith("about:"):
+            await self.page.evaluate(FORGET)
+        await self.context.clear_cookies()
+        await self.page.goto("about:blank")
+
+    async def open(self, url, scheme, width, log):
+        await self.forget()
+        pg = self.page
+        await pg.set_viewport_size({"width": width, "height": 900})
+        await pg.emulate_media(color_scheme=scheme)
+        self.log, self._requests = log, Requests(pg, log)
+        await pg.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
+        for pause in self._requests.pauses():
+            await asyncio.sleep(pause)
+        if await pg.evaluate("typeof window.MathJax !== 'undefined' && !!MathJax.startup"):
+            await pg.evaluate("MathJax.startup.promise")
+        return pg
+
+    async def close(self):
+        await self.context.close()
 
 
 # After a switch of colour mode: wait until every finite transition the switch started has
@@ -208,59 +314,40 @@ SETTLED = """async () => {
 SHOT_QUALITY = 85
 
 
-async def survey_page(browser, url, schemes, width, axe_source, screenshots=None) -> dict:
-    """Open ``url`` offline once, measure it in each colour mode of ``schemes`` in turn (and
-    optionally screenshot it: ``screenshots`` maps a mode to its file), close it.
+async def survey_page(tab, url, schemes, width, axe_source, screenshots=None) -> dict:
+    """Open ``url`` offline once in ``tab`` (an :class:`AsyncTab`), measure it in each colour
+    mode of ``schemes`` in turn (and optionally screenshot it: ``screenshots`` maps a mode to its
+    file).
 
-    ``browser`` is one of Playwright's asynchronous API. The page is loaded in the first mode;
-    each further mode is switched to in the same visit, as a reader's toggle does (the theme's
-    ``data-theme`` and the ``prefers-color-scheme`` media feature both change). Returns
-    ``{scheme: Survey}``; what the visit requested and logged is in each record.
+    The page is loaded in the first mode; each further mode is switched to in the same visit, as
+    a reader's toggle does (the theme's ``data-theme`` and the ``prefers-color-scheme`` media
+    feature both change). Returns ``{scheme: Survey}``; what the visit requested and logged is in
+    each record.
     """
     schemes, screenshots = tuple(schemes), screenshots or {}
     log = Survey()
-    ctx = await browser.new_context(viewport={"width": width, "height": 900},
-                                    color_scheme=schemes[0])
-
-    async def route(r):
-        if offline_allows(r.request.url):
-            await r.continue_()
-        else:
-            log.external.append(r.request.url)
-            await r.abort()
-
     records = {}
-    try:
-        await ctx.route("**/*", route)
-        pg = await ctx.new_page()
-        requests = Requests(pg, log)
-        await pg.goto(url, wait_until="load", timeout=LOAD_TIMEOUT_MS)
-        for pause in requests.pauses():
-            await asyncio.sleep(pause)
-        if await pg.evaluate("typeof window.MathJax !== 'undefined' && !!MathJax.startup"):
-            await pg.evaluate("MathJax.startup.promise")
-        for scheme in schemes:
-            record = Survey(external=log.external, failed=log.failed,
-                            console_errors=log.console_errors)
-            await pg.emulate_media(color_scheme=scheme)
-            await pg.evaluate(f"document.documentElement.dataset.theme = '{scheme}';"
-                              f"localStorage.setItem('theme', '{scheme}');")
-            await pg.evaluate(SETTLED)  # styles and the lab's canvases follow the mode
-            record.theme = await pg.evaluate("document.documentElement.dataset.theme")
-            record.reading = await pg.evaluate(READING)
-            record.sideways = await pg.evaluate(SIDEWAYS)
-            record.see_through = await pg.evaluate(SEE_THROUGH)
-            if scheme in screenshots:
-                screenshots[scheme].parent.mkdir(parents=True, exist_ok=True)
-                await pg.screenshot(path=str(screenshots[scheme]), full_page=True,
-                                    type="jpeg", quality=SHOT_QUALITY)
-            if axe_source is not None:
-                if not await pg.evaluate("typeof window.axe !== 'undefined'"):
-                    await pg.add_script_tag(content=axe_source)
-                record.axe = await pg.evaluate(AXE_RUN)
-            records[scheme] = record
-    finally:
-        await ctx.close()
+    pg = await tab.open(url, schemes[0], width, log)
+    for scheme in schemes:
+        record = Survey(external=log.external, failed=log.failed,
+                        console_errors=log.console_errors)
+        await pg.emulate_media(color_scheme=scheme)
+        await pg.evaluate(f"document.documentElement.dataset.theme = '{scheme}';"
+                          f"localStorage.setItem('theme', '{scheme}');")
+        await pg.evaluate(SETTLED)  # styles and the lab's canvases follow the mode
+        record.theme = await pg.evaluate("document.documentElement.dataset.theme")
+        record.reading = await pg.evaluate(READING)
+        record.sideways = await pg.evaluate(SIDEWAYS)
+        record.see_through = await pg.evaluate(SEE_THROUGH)
+        if scheme in screenshots:
+            screenshots[scheme].parent.mkdir(parents=True, exist_ok=True)
+            await pg.screenshot(path=str(screenshots[scheme]), full_page=True,
+                                type="jpeg", quality=SHOT_QUALITY)
+        if axe_source is not None:
+            if not await pg.evaluate("typeof window.axe !== 'undefined'"):
+                await pg.add_script_tag(content=axe_source)
+            record.axe = await pg.evaluate(AXE_RUN)
+        records[scheme] = record
     return records
 
 
@@ -301,7 +388,9 @@ class Surveyor:
         async with async_playwright() as pw:
             browser = await pw.chromium.launch(executable_path=self.executable, args=self.args)
             self._loop, self._stop = asyncio.get_running_loop(), asyncio.Event()
-            self._slots = asyncio.Semaphore(self.at_once)
+            self._tabs = asyncio.Queue()
+            for _ in range(self.at_once):
+                self._tabs.put_nowait(None)  # a tab is opened when first needed
             self._ready.set()
             self._browser = browser
             await self._stop.wait()
@@ -311,12 +400,17 @@ class Surveyor:
             await browser.close()
 
     async def _visit(self, key, url, schemes, width, axe_source, screenshots):
-        async with self._slots:
-            try:
-                found = await survey_page(self._browser, url, schemes, width, axe_source,
-                                          screenshots)
-            except Exception as error:  # noqa: BLE001 - raised again in the test that reads it
-                found = error
+        tab = await self._tabs.get()
+        try:
+            tab = tab or await AsyncTab.new(self._browser)
+            found = await survey_page(tab, url, schemes, width, axe_source, screenshots)
+        except Exception as error:  # noqa: BLE001 - raised again in the test that reads it
+            found = error
+            if tab is not None:  # a visit that failed leaves its tab unused again
+                await tab.close()
+                tab = None
+        finally:
+            self._tabs.put_nowait(tab)
         with self._done:
             self._results[key] = found
             self._done.notify_all()

@@ -22,7 +22,7 @@ import threading
 import numpy as np
 import pytest
 from built_site import AXE, PUBLIC, SITE
-from survey import offline_allows
+from survey import PageLog
 
 from pdlib.checks import QUESTIONS
 from pdlib.exercises import site_keys
@@ -146,28 +146,17 @@ ANSWER_EACH = """async ([id, answers]) => {
 
 
 class Visit:
-    """One page in a fresh context that lets only this machine through and logs errors."""
+    """One page, offline (only this machine and its files let through), in a tab of the
+    session's ``tabs`` (made without ``crypto.subtle``, accepting this machine's own https
+    certificate), its console errors and uncaught exceptions logged."""
 
-    def __init__(self, browser, url: str, color_scheme: str = "light", javascript: bool = True):
-        self.external, self.errors = [], []
-        self.context = browser.new_context(
-            color_scheme=color_scheme, ignore_https_errors=True, java_script_enabled=javascript
-        )
-        self.context.add_init_script(NO_SUBTLE)
-
-        def route(r):
-            url = r.request.url
-            if url.startswith("file:") or offline_allows(url):  # the forms also work from disk
-                r.continue_()
-            else:
-                self.external.append(url)
-                r.abort()
-
-        self.context.route("**/*", route)
-        self.page = self.context.new_page()
-        self.page.on("console", lambda m: self.errors.append(m.text) if m.type == "error" else None)
-        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
-        self.page.goto(url, wait_until="load")
+    def __init__(self, tabs, url: str, color_scheme: str = "light", javascript: bool = True):
+        self._tabs, self.log = tabs, PageLog()
+        self.tab = tabs.take(init_script=NO_SUBTLE, ignore_https_errors=True,
+                             java_script_enabled=javascript)
+        self.errors, self.external = self.log.console_errors, self.log.external
+        self.page = self.tab.open(url, color_scheme, 1280, self.log, settle=False,
+                                  also={"pageerror": lambda e: self.errors.append(str(e))})
         if javascript:
             self.page.wait_for_selector("form.checked-question[data-ready='1']")
 
@@ -198,15 +187,15 @@ class Visit:
         return [tuple(v) for v in self.page.evaluate(ANSWER_EACH, [question_id, answers])]
 
     def close(self):
-        self.context.close()
+        self._tabs.give_back(self.tab)
 
 
 @pytest.fixture
-def visit(browser):
+def visit(tabs):
     visits = []
 
     def _visit(url: str, **kwargs) -> Visit:
-        visits.append(Visit(browser, url, **kwargs))
+        visits.append(Visit(tabs, url, **kwargs))
         return visits[-1]
 
     yield _visit
@@ -218,16 +207,19 @@ EDITIONS = ["full", "public"]
 
 
 @pytest.fixture(scope="module")
-def answered(browser, serve):
+def answered(tabs, serve):
     """``answered(edition, question)``: the page of ``question`` on the site of ``edition``,
-    visited once for all the tests of this module that only give its forms answers (each
-    answer replaces the last one's verdict)."""
+    shared by the tests of this module that only give its forms answers (each answer replaces
+    the last one's verdict). One page per site is open at a time: the next one is loaded in its
+    tab, which costs less than a tab of its own."""
     visits = {}
 
     def _visit(edition: str, question) -> Visit:
         key = (edition, question.notebook)
         if key not in visits:
-            visits[key] = Visit(browser, serve(edition) + page_of(question))
+            for other in [k for k in visits if k[0] == edition]:
+                visits.pop(other).close()
+            visits[key] = Visit(tabs, serve(edition) + page_of(question))
         return visits[key]
 
     yield _visit
