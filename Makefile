@@ -110,13 +110,19 @@ $(PDF_FILE): $(PDF_STAMP) _ext/print_pdf.py
 	$(BIN)/python _ext/print_pdf.py $(PDF_STAMP) $@
 
 PYTEST_UNITS := --doctest-modules pdlib tests --ignore=tests/browser
+# pdlib's bytecode, written once before the tests: with PYTHONDONTWRITEBYTECODE set (as on many
+# CI machines, and by the grader's sandbox for its kernels) every process that imports pdlib,
+# each kernel among them, would otherwise compile it again (0.1 s each, hundreds per run).
+BYTECODE := $(BIN)/python -m compileall -q pdlib
 test-py: install
+	$(BYTECODE)
 	$(BIN)/pytest -n 2 --dist loadgroup $(PYTEST_UNITS)
 
 # test-py and test-nb in one pytest run on two workers: while one worker runs the grading tests
 # (one after another), the other runs the rest and the notebooks. Each notebook nbval runs through
 # is kept in the book's execution cache (tests/notebook_cache.py): the builds then only read it.
 test-units: install
+	$(BYTECODE)
 	$(BIN)/pytest -n 2 --dist loadgroup $(PYTEST_UNITS) $(if $(NB_DIRS),--nbval-lax $(NB_DIRS))
 
 # The lab's numeric core (_static/pdlab/core.js) under node's own test runner, against golden
@@ -130,6 +136,7 @@ test-nb: install
 ifeq ($(NB_DIRS),)
 	@echo "test-nb: no notebooks under chapters/ or exercises/ yet; skipping nbval"
 else
+	$(BYTECODE)
 	$(BIN)/pytest --nbval-lax $(NB_DIRS)
 endif
 
