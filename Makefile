@@ -154,8 +154,8 @@ lint: install
 	$(BIN)/ruff check .
 
 # The linter, unit tests and every notebook under nbval; the lab's core under node beside the PDF
-# edition; the public site (checked for solutions) beside the strict build of the full site; the
-# published folder; then the sites and the PDF in a browser. Each pair runs as make -j2 (each
+# edition; the public site (checked for solutions, then published) beside the strict build of
+# the full site; then the sites and the PDF in a browser. Each pair runs as make -j2 (each
 # build runs mostly on one core), each job's output printed whole when it ends. (`+`: `make -n`
 # runs a line that reaches $(MAKE) through a variable only when it is so marked.)
 PAIR := $(MAKE) -j2 --output-sync=target
@@ -167,8 +167,7 @@ test: install
 	$(MAKE) test-units
 	$(if $(PDF_IN_TEST),,@echo "make pdf skipped: no Chromium (the browser tests skip too)")
 	+$(PAIR) test-js $(PDF_IN_TEST)
-	+$(PAIR) test-public book
-	$(MAKE) publish
+	+$(PAIR) test-public publish book
 	$(MAKE) test-browser
 
 # The published course in _build/publish/ (README, "Publishing the course"): site/ (a copy of

@@ -161,7 +161,9 @@ class Tabs:
         return tab
 
     def give_back(self, tab: Tab):
-        if tab.page.is_closed():
+        try:
+            tab.forget()
+        except Exception:  # noqa: BLE001 - a tab the last test broke (closed, crashed) goes
             tab.close()
         else:
             self.free[tab.key].append(tab)

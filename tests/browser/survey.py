@@ -211,7 +211,9 @@ class Tab:
 
     def forget(self):
         """End the last visit: its listeners off, the site's storage and cookies cleared, the
-        page left for ``about:blank``."""
+        page left for ``about:blank`` (once: a tab already there stays)."""
+        if self.page.url == "about:blank" and self._requests is None:
+            return
         if self._requests is not None:
             self._requests.stop(self.page)
             for event, handler in self._also.items():
@@ -242,7 +244,10 @@ class Tab:
         return pg
 
     def close(self):
-        self.context.close()
+        try:
+            self.context.close()
+        except Exception:  # noqa: BLE001 - already closed with its browser
+            pass
 
 
 class AsyncTab:
@@ -406,8 +411,8 @@ class Surveyor:
             found = await survey_page(tab, url, schemes, width, axe_source, screenshots)
         except Exception as error:  # noqa: BLE001 - raised again in the test that reads it
             found = error
-            if tab is not None:  # a visit that failed leaves its tab unused again
-                await tab.close()
+            if tab is not None:  # a tab whose visit failed is not used again
+                await asyncio.gather(tab.close(), return_exceptions=True)
                 tab = None
         finally:
             self._tabs.put_nowait(tab)
