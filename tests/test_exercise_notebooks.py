@@ -10,6 +10,7 @@ import yaml
 from pdlib import checks
 from pdlib.exercises.copying import find_copying, forbidden_names
 from pdlib.exercises.grade import grade
+from pdlib.exercises.publish import student_options
 from pdlib.exercises.student import (
     BEGIN,
     END,
@@ -17,6 +18,7 @@ from pdlib.exercises.student import (
     MarkerError,
     strip_solutions,
     student_notebook,
+    write_student_versions,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -132,26 +134,31 @@ def test_every_exercise_has_one_check_cell_in_its_notebook():
 
 @pytest.fixture(scope="module")
 def graded_student_versions(tmp_path_factory):
-    """Every exercise notebook's student version, graded in one run of the grader."""
+    """Every exercise notebook's student version as students get it (written as `make publish`
+    and `make student` write it: publish.yml's install cell first, its site's address in the
+    links), graded in one run of the grader."""
     folder = tmp_path_factory.mktemp("student_versions")
-    for path in SOURCES:
-        student = student_notebook(nbformat.read(path, as_version=4), path.name)
+    for path in write_student_versions(ROOT / "exercises", folder, **student_options(ROOT)):
+        student = nbformat.read(path, as_version=4)
         assert not website_only(student), (path.name, website_only(student))
-        nbformat.write(student, folder / path.name)
     return grade(folder, timeout=120, progress=False)
 
 
 def test_student_versions_run_and_report_not_attempted(graded_student_versions):
-    """Each student notebook runs top to bottom; every check says 'not attempted'."""
+    """Each student notebook runs top to bottom; every check and every question says 'not
+    attempted'. (The published notebooks are these: tests/browser/test_publish_site.py.)"""
     results = graded_student_versions
     assert len(results) == len(SOURCES)
-    seen = set()
+    exercises, questions = set(), set()
     for r in results:
         assert r.status == "completed", (r.path, r.note)
         for name, outcome in r.exercises.items():
             assert outcome["status"] == "not attempted", (r.path, name, outcome)
-            seen.add(name)
-    assert seen == set(checks.CATALOGUE)
+            exercises.add(name)
+        for qid, outcome in r.questions.items():
+            assert outcome.status == "not attempted", (r.path, qid, outcome)
+            questions.add(qid)
+    assert exercises == set(checks.CATALOGUE) and questions == set(checks.QUESTIONS)
 
 
 def test_site_check_finds_solution_text_and_passes_a_clean_site(tmp_path):

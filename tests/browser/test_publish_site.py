@@ -20,12 +20,16 @@ import nbformat
 import pytest
 from built_site import ROOT, toc_pages
 
-from pdlib import checks
-from pdlib.exercises.grade import grade
 from pdlib.exercises.public import find_solutions_in_site, solution_text
 from pdlib.exercises.publish import PUBLIC_SITE as PUBLIC_SITE_FOLDER
-from pdlib.exercises.publish import is_install_cell, load_settings, package_version, wheel_url
-from pdlib.exercises.student import BEGIN, STUB, student_notebook
+from pdlib.exercises.publish import (
+    is_install_cell,
+    load_settings,
+    package_version,
+    student_options,
+    wheel_url,
+)
+from pdlib.exercises.student import BEGIN, STUB, student_notebook, write_student_versions
 
 PUBLISHED = ROOT / "_build" / "publish"
 SITE = PUBLISHED / "site"
@@ -132,10 +136,13 @@ def test_the_exercise_page_offers_the_published_student_version(path):
     assert offered == nbformat.read(PUBLISHED / "notebooks" / "exercises" / path.name, as_version=4)
 
 
-def test_the_published_notebooks_are_the_student_versions_and_every_check_is_not_attempted(
-    tmp_path,
-):
+def test_the_published_notebooks_are_the_student_versions(tmp_path):
+    """Each published exercise notebook is, cell for cell, its student version with the install
+    cell first: what tests/test_exercise_notebooks.py grades (every check and question 'not
+    attempted'), written by the same write_student_versions with publish.yml's options."""
     url = wheel_url(SETTINGS, package_version(ROOT))
+    graded = write_student_versions(ROOT / "exercises", tmp_path, **student_options(ROOT))
+    assert [p.name for p in graded] == [p.name for p in EXERCISES]
     for path in EXERCISES:
         nb = nbformat.read(PUBLISHED / "notebooks" / "exercises" / path.name, as_version=4)
         assert is_install_cell(nb.cells[0]) and repr(url) in nb.cells[0].source
@@ -143,20 +150,8 @@ def test_the_published_notebooks_are_the_student_versions_and_every_check_is_not
             nbformat.read(path, as_version=4), str(path), site_url=SETTINGS.site_url
         )
         assert nb.cells[1:] == expected.cells, path.name
+        assert nb.cells == nbformat.read(tmp_path / path.name, as_version=4).cells, path.name
         assert STUB in readable(PUBLISHED / "notebooks" / "exercises" / path.name)
-        nbformat.write(nb, tmp_path / path.name)
-    report = grade(tmp_path, timeout=120, progress=False, sandbox=False)
-    assert len(report) == len(EXERCISES)
-    exercises, questions = set(), set()
-    for result in report:
-        assert result.status == "completed", (result.path, result.note)
-        for name, outcome in result.exercises.items():
-            assert outcome["status"] == "not attempted", (result.path, name, outcome)
-            exercises.add(name)
-        for qid, outcome in result.questions.items():
-            assert outcome.status == "not attempted", (result.path, qid, outcome)
-            questions.add(qid)
-    assert exercises == set(checks.CATALOGUE) and questions == set(checks.QUESTIONS)
 
 
 def test_nothing_published_holds_a_solution():
