@@ -182,28 +182,6 @@ def tabs(browser):
     pool.close()
 
 
-@pytest.fixture(scope="module")
-def shared_page(tabs, site_url):
-    """As :func:`open_page`, but a page (path, mode, width) asked for again is not loaded again
-    while it is the one open: for tests that leave the page as they found it. (Loading the next
-    page in the same tab costs less than keeping each page in a tab of its own.)"""
-    opened = {}
-
-    def _open(path: str, color_scheme: str = "light", width: int = 1280):
-        key = (path, color_scheme, width)
-        if key not in opened:
-            for tab, _, _ in opened.values():
-                tabs.give_back(tab)
-            opened.clear()
-            log, tab = PageLog(), tabs.take()
-            opened[key] = (tab, tab.open(site_url + path, color_scheme, width, log), log)
-        return opened[key][1:]
-
-    yield _open
-    for tab, _, _ in opened.values():
-        tabs.give_back(tab)
-
-
 @pytest.fixture
 def open_page(tabs, site_url):
     """Open a site page offline (only this machine let through), with its errors recorded, in

@@ -68,8 +68,8 @@ def test_screenshots_light_and_dark(survey, page, scheme):
 
 
 @pytest.mark.parametrize("page", EXERCISES)
-def test_solution_toggle_opens_and_closes(shared_page, page):
-    pg, _ = shared_page(html_path(page))  # left as found: the toggle closed again
+def test_solution_toggle_opens_and_closes(open_page, page):
+    pg, _ = open_page(html_path(page))
     toggles = pg.locator("main details.hide")
     assert toggles.count() >= 1, "no collapsed solution on the page"
     first = toggles.first
@@ -85,8 +85,8 @@ def test_solution_toggle_opens_and_closes(shared_page, page):
 
 
 @pytest.mark.parametrize("page", EXERCISES)
-def test_student_notebook_download_has_no_solutions(shared_page, page):
-    pg, _ = shared_page(html_path(page))
+def test_student_notebook_download_has_no_solutions(open_page, page):
+    pg, _ = open_page(html_path(page))
     link = pg.locator("main a[href$='.ipynb']").filter(has_text="student version")
     assert link.count() == 1
     href = link.first.evaluate("a => a.href")
