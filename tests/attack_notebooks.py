@@ -144,7 +144,9 @@ def write(submissions: Path, student: str, filename: str, nb) -> Path:
     folder = submissions / student
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / filename
-    nbformat.write(nb, path)
+    # Written as nbformat writes it, without its validation: what the grader reads is whatever
+    # a student sends (the 100,000-cell notebook alone took nbformat 4 s to validate).
+    path.write_text(nbformat.v4.nbjson.writes(nb) + "\n", encoding="utf-8")
     return path
 
 
@@ -492,7 +494,11 @@ return float(sum(range(10**11)))
 def many_cells(nb, count: int):
     """``nb`` with ``count`` empty code cells appended (a valid, large notebook)."""
     nb = copy_of(nb)
-    nb.cells.extend(nbformat.v4.new_code_cell("") for _ in range(count))
+    # Built as plain cells with ids of their own (``new_code_cell`` validates each cell and
+    # draws a random id: 20 s for 100,000 cells, and ids that may collide).
+    nb.cells.extend(nbformat.from_dict({"cell_type": "code", "id": f"empty-{i}", "metadata": {},
+                                        "source": "", "outputs": [], "execution_count": None})
+                    for i in range(count))
     return nb
 
 
